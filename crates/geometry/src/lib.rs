@@ -1,0 +1,55 @@
+//! Geometry for coverage control: validated convex polygons, half-plane clipping and
+//! bounded Voronoi partitions.
+//!
+//! ```
+//! use ladybug_geometry::{ConvexPolygon, Point, VoronoiPartition};
+//!
+//! // The paper's region Q (the unit square) and three robots.
+//! let q = ConvexPolygon::unit_square();
+//! let robots = [Point::new(0.2, 0.2), Point::new(0.8, 0.3), Point::new(0.4, 0.9)];
+//! let cells = VoronoiPartition::new(&q, &robots).unwrap();
+//!
+//! // The cells tile Q and each contains its robot.
+//! let area: f64 = (0..3).map(|i| cells.cell(i).area()).sum();
+//! assert!((area - q.area()).abs() < 1e-14);
+//! for (i, &p) in robots.iter().enumerate() {
+//!     assert!(cells.cell(i).signed_distance(p) >= 0.0);
+//! }
+//! ```
+//!
+//! # Map of the crate
+//! - [`ConvexPolygon`]: validated, counter-clockwise, strictly convex; area, centroid,
+//!   `contains`, `on_boundary`, distance to the boundary, closest point (projection
+//!   onto Q), clipping by a [`HalfPlane`]. [`PolygonView`] borrows the same operations.
+//! - [`VoronoiPartition`]: the bounded Voronoi partition of Q, with neighbours and
+//!   boundary contact, in expected O(n) from a bucket grid.
+//! - [`voronoi_cell`]: one robot's cell from the robots it knows, with the security
+//!   radius that certifies no other robot can cut it (Cortés et al.'s distributed form).
+//! - [`Tolerances`]: every relative tolerance, documented in one place.
+//!
+//! # Paper mapping
+//! | paper | item |
+//! |---|---|
+//! | Q, a bounded convex region (sec. II) | [`ConvexPolygon`] |
+//! | `V_i = {q ∈ Q : ‖q − p_i‖ ≤ ‖q − p_j‖ ∀ j ≠ i}` (sec. II) | [`VoronoiPartition::cell`] |
+//! | "robots compute their own Voronoi cell by communicating with their Voronoi neighbours" (sec. III) | [`voronoi_cell`], [`VoronoiPartition::neighbors`] |
+//! | `p_i ∈ ∂Q` in the boundary rule (eq. 10) | [`ConvexPolygon::on_boundary`] |
+//!
+//! All coordinates are `f64` on nalgebra's `Point2`/`Vector2`.
+
+mod clip;
+mod error;
+mod polygon;
+mod tolerance;
+mod voronoi;
+
+pub use clip::HalfPlane;
+pub use error::GeometryError;
+pub use polygon::{ConvexPolygon, PolygonView};
+pub use tolerance::Tolerances;
+pub use voronoi::{CellWorkspace, EdgeSource, VoronoiCell, VoronoiPartition, voronoi_cell, voronoi_cell_with};
+
+/// A point in the plane.
+pub type Point = nalgebra::Point2<f64>;
+/// A vector in the plane.
+pub type Vector = nalgebra::Vector2<f64>;

@@ -1,0 +1,3 @@
+//! Quadrature over convex cells (work in progress).
+
+pub mod triangle_tables;
