@@ -401,21 +401,26 @@ impl Grid {
     ) {
         let (x0, x1) = (bx as isize - r as isize, bx as isize + r as isize);
         let (y0, y1) = (by as isize - r as isize, by as isize + r as isize);
-        for y in y0.max(0)..=y1.min(self.ny as isize - 1) {
-            let on_edge_row = y == y0 || y == y1;
-            let mut x = x0.max(0);
-            let xe = x1.min(self.nx as isize - 1);
-            while x <= xe {
+        let (nx, ny) = (self.nx as isize, self.ny as isize);
+        let take = |x: isize, y: isize, out: &mut Vec<(f64, Point, usize)>| {
+            if (0..nx).contains(&x) && (0..ny).contains(&y) {
                 for &(q, j) in self.bucket(x as usize, y as usize) {
                     out.push(((q - p).norm_squared(), q, j));
                 }
-                if on_edge_row || x == x1 {
-                    x += 1;
-                } else {
-                    // interior of a middle row: jump to the ring's right column
-                    x = x1;
-                }
             }
+        };
+        if r == 0 {
+            take(x0, y0, out);
+            return;
+        }
+        // Bottom and top rows in full, then the left and right columns between them.
+        for x in x0.max(0)..=x1.min(nx - 1) {
+            take(x, y0, out);
+            take(x, y1, out);
+        }
+        for y in (y0 + 1).max(0)..=(y1 - 1).min(ny - 1) {
+            take(x0, y, out);
+            take(x1, y, out);
         }
     }
 }

@@ -1,0 +1,283 @@
+//! Property tests of the geometry crate: convex polygons and bounded Voronoi partitions,
+//! checked against the brute-force oracle and the partition invariants.
+
+use ladybug_geometry::{ConvexPolygon, GeometryError, HalfPlane, Point, Vector, VoronoiPartition, voronoi_cell};
+use ladybug_testkit::strategies::{
+    almost_cocircular, almost_collinear, config, convex_polygon, lattice, region_and_generators,
+    region_and_generators_at,
+};
+use ladybug_testkit::voronoi_oracle::{brute_force_partition, check_partition, same_polygon};
+use proptest::prelude::*;
+
+// Tolerances, relative to the region's scale L.
+// - Area tiling: each cell's area is a shoelace sum of O(10) terms of size ~ L²/n, each
+//   with relative rounding ~1e-16, and every vertex is an intersection computed to a few
+//   ulps of L; the sum over n ≤ 60 cells is therefore exact to ~1e-14 relative. The
+//   issue asks for 1e-12; we test at 1e-12.
+const AREA_REL: f64 = 1e-12;
+// - Distances: an intersection vertex is accurate to ~10 ulps of L relative to the
+//   bisector lines that make it (condition number of two nearly parallel lines can
+//   inflate this; the strategies keep generators at least ~1e-9 L apart in practice),
+//   so points of a cell can be up to ~1e-12 L nearer another generator. 1e-9 L leaves
+//   margin for mildly ill-conditioned vertices without hiding a wrong cell (a wrong cell
+//   is off by ~L/sqrt(n) ≥ 0.1 L).
+const DIST_REL: f64 = 1e-9;
+
+fn check(q: &ConvexPolygon, g: &[Point]) -> Result<VoronoiPartition, TestCaseError> {
+    let v = match VoronoiPartition::new(q, g) {
+        Ok(v) => v,
+        // Coincident generators are invalid input (tested separately); shrinking can
+        // produce them from valid cases, so they are rejected, not failed.
+        Err(e @ GeometryError::CoincidentGenerators { .. }) => return Err(TestCaseError::reject(e.to_string())),
+        Err(e) => return Err(TestCaseError::fail(e.to_string())),
+    };
+    check_partition(q, g, &v, AREA_REL, DIST_REL * q.scale()).map_err(TestCaseError::fail)?;
+    Ok(v)
+}
+
+fn agree_with_oracle(q: &ConvexPolygon, g: &[Point], v: &VoronoiPartition) -> Result<(), TestCaseError> {
+    let oracle = brute_force_partition(q, g);
+    for (i, cell) in oracle.iter().enumerate() {
+        prop_assert!(
+            same_polygon(v.cell(i).vertices(), cell, DIST_REL * q.scale()),
+            "cell {i} differs: fast {:?} vs brute force {:?}",
+            v.cell(i).vertices(),
+            cell
+        );
+    }
+    Ok(())
+}
+
+proptest! {
+    #![proptest_config(config(256, 0x6c61_6479_6275_6701, "proptest-regressions/geometry.txt"))]
+
+    #[test]
+    fn partition_invariants_and_oracle((q, g) in region_and_generators(60)) {
+        let v = check(&q, &g)?;
+        agree_with_oracle(&q, &g, &v)?;
+    }
+
+    // A region of size 1e-6 *near the origin*: its coordinates carry full relative
+    // precision. (Placed at 0.3 it would not: ulp(0.3) = 5.6e-17 is 5.6e-11 of its size,
+    // and no algorithm could tile it to 1e-12.)
+    #[test]
+    fn tiny_regions((q, g) in region_and_generators_at(1e-6, 0.0, 30)) {
+        let v = check(&q, &g)?;
+        agree_with_oracle(&q, &g, &v)?;
+    }
+
+    #[test]
+    fn huge_regions((q, g) in region_and_generators_at(1e6, 1e6, 30)) {
+        let v = check(&q, &g)?;
+        agree_with_oracle(&q, &g, &v)?;
+    }
+
+    #[test]
+    fn permuting_generators_permutes_cells((q, g) in region_and_generators(40), seed in any::<u64>()) {
+        let v = check(&q, &g)?;
+        // A seeded Fisher–Yates permutation.
+        let mut perm: Vec<usize> = (0..g.len()).collect();
+        let mut s = seed | 1;
+        for k in (1..perm.len()).rev() {
+            s ^= s << 13; s ^= s >> 7; s ^= s << 17;
+            perm.swap(k, (s % (k as u64 + 1)) as usize);
+        }
+        let gp: Vec<Point> = perm.iter().map(|&k| g[k]).collect();
+        let vp = VoronoiPartition::new(&q, &gp).map_err(|e| TestCaseError::fail(e.to_string()))?;
+        for (new, &old) in perm.iter().enumerate() {
+            // Bit-identical geometry: the cell depends on positions only.
+            prop_assert_eq!(vp.cell(new).vertices(), v.cell(old).vertices());
+            let mut mapped: Vec<usize> = v.neighbors(old).iter()
+                .map(|&j| perm.iter().position(|&x| x == j).unwrap()).collect();
+            mapped.sort_unstable();
+            prop_assert_eq!(vp.neighbors(new), &mapped[..]);
+            prop_assert_eq!(vp.touches_boundary(new), v.touches_boundary(old));
+        }
+    }
+
+    #[test]
+    fn nearly_collinear_generators(g in almost_collinear(12, 1e-9)) {
+        let q = ConvexPolygon::unit_square();
+        let v = check(&q, &g)?;
+        agree_with_oracle(&q, &g, &v)?;
+    }
+
+    #[test]
+    fn nearly_cocircular_generators(g in almost_cocircular(10, 1e-12)) {
+        let q = ConvexPolygon::unit_square();
+        let v = check(&q, &g)?;
+        agree_with_oracle(&q, &g, &v)?;
+    }
+
+    #[test]
+    fn lattices_have_four_neighbours_inside(k in 2usize..9) {
+        let q = ConvexPolygon::unit_square();
+        let h = 1.0 / k as f64;
+        let g: Vec<Point> = (0..k * k)
+            .map(|m| Point::new((m / k) as f64 * h + 0.5 * h, (m % k) as f64 * h + 0.5 * h))
+            .collect();
+        let v = check(&q, &g)?;
+        for i in 0..g.len() {
+            let (a, b) = (i / k, i % k);
+            let expected = [a > 0, a + 1 < k, b > 0, b + 1 < k].iter().filter(|&&x| x).count();
+            // Diagonal lattice neighbours meet at a point only: not neighbours.
+            prop_assert_eq!(v.neighbors(i).len(), expected, "cell {} of a {}x{} lattice", i, k, k);
+            prop_assert!((v.cell(i).area() - h * h).abs() <= 1e-14);
+        }
+    }
+
+    #[test]
+    fn shifted_lattices(g in lattice(7)) {
+        let q = ConvexPolygon::unit_square();
+        let v = check(&q, &g)?;
+        agree_with_oracle(&q, &g, &v)?;
+    }
+
+    #[test]
+    fn per_robot_cell_matches_partition((q, g) in region_and_generators(40)) {
+        let v = check(&q, &g)?;
+        for i in 0..g.len() {
+            // Candidates: only the robots within the certified radius, as a robot would hear.
+            let all: Vec<(usize, Point)> = g.iter().copied().enumerate().collect();
+            let full = voronoi_cell(&q, i, g[i], &all, f64::INFINITY)
+                .map_err(|e| TestCaseError::fail(e.to_string()))?;
+            let r = full.security_radius();
+            let near: Vec<(usize, Point)> = all.iter().copied()
+                .filter(|&(j, p)| j != i && (p - g[i]).norm() < r).collect();
+            let unseen = all.iter().filter(|&&(j, p)| j != i && (p - g[i]).norm() >= r)
+                .map(|&(_, p)| (p - g[i]).norm()).fold(f64::INFINITY, f64::min);
+            let local = voronoi_cell(&q, i, g[i], &near, unseen)
+                .map_err(|e| TestCaseError::fail(e.to_string()))?;
+            // Same cell, vertex by vertex. Not bit-identical: the partition clips in ring
+            // batches and this in one sorted pass, so vertices may differ in the last ulps
+            // (and the list may start at another vertex). 1e-13 L is ~500 ulps of L.
+            prop_assert!(same_polygon(local.polygon().vertices(), v.cell(i).vertices(), 1e-13 * q.scale()),
+                "local {:?} vs partition {:?}", local.polygon().vertices(), v.cell(i).vertices());
+            prop_assert_eq!(local.neighbors(), v.neighbors(i).to_vec());
+            prop_assert_eq!(local.touches_boundary(), v.touches_boundary(i));
+        }
+    }
+
+    #[test]
+    fn clipping_matches_definition(q in convex_polygon(), nx in -1.0f64..1.0, ny in -1.0f64..1.0, t in -0.6f64..0.6) {
+        prop_assume!(nx.abs() + ny.abs() > 1e-3);
+        let plane = HalfPlane::new(Vector::new(nx, ny), q.centroid() + Vector::new(nx, ny) * t);
+        match q.clip(&plane) {
+            Some(c) => {
+                let tol = 1e-12 * q.scale() * Vector::new(nx, ny).norm();
+                for &w in c.vertices() {
+                    prop_assert!(plane.value(w) <= tol);
+                    prop_assert!(q.signed_distance(w) >= -1e-12 * q.scale());
+                }
+                // The clipped part and its complement add up to the whole.
+                let other = HalfPlane::new(-plane.normal, plane.point);
+                let rest = q.clip(&other).map_or(0.0, |r| r.area());
+                prop_assert!((c.area() + rest - q.area()).abs() <= 1e-13 * q.area());
+            }
+            None => {
+                for &w in q.vertices() { prop_assert!(plane.value(w) >= -1e-12 * q.scale()); }
+            }
+        }
+    }
+
+    #[test]
+    fn closest_point_is_a_projection(q in convex_polygon(), x in -2.0f64..2.0, y in -2.0f64..2.0) {
+        let p = Point::new(x, y);
+        let c = q.closest_point(p);
+        prop_assert!(q.contains(c));
+        // Projection onto a convex set: (p - c)·(w - c) <= 0 for every w in the set.
+        for &w in q.vertices() {
+            prop_assert!((p - c).dot(&(w - c)) <= 1e-12 * q.scale() * q.scale());
+        }
+        if q.signed_distance(p) >= 0.0 { prop_assert_eq!(c, p); }
+        prop_assert!(((p - c).norm() - q.signed_distance(p).min(0.0).abs()).abs() <= 1e-12 * q.scale());
+    }
+}
+
+#[test]
+fn degenerate_inputs_have_typed_errors() {
+    let q = ConvexPolygon::unit_square();
+    assert_eq!(VoronoiPartition::new(&q, &[]).unwrap_err(), GeometryError::NoGenerators);
+    let e = VoronoiPartition::new(&q, &[Point::new(0.1, 0.1), Point::new(0.5, 0.5), Point::new(0.5, 0.5)]);
+    assert!(matches!(e, Err(GeometryError::CoincidentGenerators { first: 1, second: 2, .. })), "{e:?}");
+    let e = VoronoiPartition::new(&q, &[Point::new(0.5, 0.5), Point::new(0.5 + 5e-13, 0.5)]);
+    assert!(matches!(e, Err(GeometryError::CoincidentGenerators { first: 0, second: 1, .. })), "{e:?}");
+    // Just above the coincidence tolerance the partition is defined.
+    assert!(VoronoiPartition::new(&q, &[Point::new(0.5, 0.5), Point::new(0.5 + 1e-11, 0.5)]).is_ok());
+    let e = VoronoiPartition::new(&q, &[Point::new(0.5, 0.5), Point::new(1.5, 0.5)]);
+    assert!(matches!(e, Err(GeometryError::GeneratorOutside { index: 1, .. })), "{e:?}");
+    let e = VoronoiPartition::new(&q, &[Point::new(f64::NAN, 0.5)]);
+    assert!(matches!(e, Err(GeometryError::NonFiniteGenerator { index: 0, .. })), "{e:?}");
+}
+
+#[test]
+fn one_and_two_generators() {
+    let q = ConvexPolygon::new(&[Point::new(0.0, 0.0), Point::new(2.0, 0.0), Point::new(1.0, 1.5)]).unwrap();
+    let v = VoronoiPartition::new(&q, &[Point::new(1.0, 0.5)]).unwrap();
+    assert_eq!(v.cell(0).vertices(), q.vertices());
+    assert!(v.neighbors(0).is_empty() && v.touches_boundary(0));
+    // Two generators symmetric about x = 1 split the triangle in half.
+    let v = VoronoiPartition::new(&q, &[Point::new(0.8, 0.3), Point::new(1.2, 0.3)]).unwrap();
+    assert!((v.cell(0).area() - 0.75).abs() < 1e-15 && (v.cell(1).area() - 0.75).abs() < 1e-15);
+    assert_eq!(v.neighbors(0), &[1]);
+    assert!((v.shared_edge_length(0, 1) - 1.5).abs() < 1e-15);
+}
+
+#[test]
+fn generators_on_the_boundary_and_in_corners() {
+    let q = ConvexPolygon::unit_square();
+    // Four corners, four edge midpoints and the centre: the centre's cell is [1/4, 3/4]².
+    let g = [(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0), (0.5, 0.0), (1.0, 0.5), (0.5, 1.0), (0.0, 0.5), (0.5, 0.5)]
+        .map(|(x, y)| Point::new(x, y));
+    let v = VoronoiPartition::new(&q, &g).unwrap();
+    check_partition(&q, &g, &v, AREA_REL, DIST_REL).unwrap();
+    for i in 0..8 { assert!(v.touches_boundary(i)); }
+    assert!(!v.touches_boundary(8));
+    assert!((v.cell(8).area() - 0.25).abs() < 1e-15);
+    assert_eq!(v.neighbors(8), &[4, 5, 6, 7]);
+}
+
+#[test]
+fn per_robot_cell_refuses_without_certificate() {
+    let q = ConvexPolygon::unit_square();
+    // Robot 0 alone would own the whole square (security radius 2 sqrt(0.5)); a robot it has
+    // not heard from at distance 0.5 could cut it.
+    let e = voronoi_cell(&q, 0, Point::new(0.5, 0.5), &[], 0.5);
+    assert!(matches!(e, Err(GeometryError::NotCertified { robot: 0, .. })), "{e:?}");
+}
+
+#[test]
+fn polygon_validation_errors() {
+    let p = |v: &[(f64, f64)]| ConvexPolygon::new(&v.iter().map(|&(x, y)| Point::new(x, y)).collect::<Vec<_>>());
+    assert!(matches!(p(&[(0.0, 0.0), (1.0, 0.0)]), Err(GeometryError::TooFewVertices { count: 2 })));
+    assert!(matches!(p(&[(0.0, 0.0), (1.0, 0.0), (2.0, 0.0)]), Err(GeometryError::ZeroArea { .. } | GeometryError::TooFewVertices { .. })));
+    assert!(matches!(p(&[(0.0, 0.0), (1.0, f64::INFINITY), (2.0, 0.0)]), Err(GeometryError::NonFiniteVertex { index: 1, .. })));
+    assert!(matches!(p(&[(0.0, 0.0), (2.0, 0.0), (1.0, 0.3), (1.0, 2.0)]), Err(GeometryError::NotConvex { vertex: 2, .. })));
+    assert!(matches!(p(&[(0.0, 0.0), (1.0, 1.0), (1.0, 0.0), (0.0, 1.0)]), Err(GeometryError::SelfIntersecting { .. })));
+    // A pentagram turns left at every vertex but winds twice.
+    let star: Vec<(f64, f64)> = (0..5).map(|k| {
+        let a = std::f64::consts::TAU * (2 * k) as f64 / 5.0;
+        (a.cos(), a.sin())
+    }).collect();
+    assert!(matches!(p(&star), Err(GeometryError::SelfIntersecting { .. })), "{:?}", p(&star));
+    // Clockwise input is re-oriented; repeated and collinear vertices are dropped.
+    let q = p(&[(0.0, 0.0), (0.0, 1.0), (0.0, 1.0), (1.0, 1.0), (1.0, 0.5), (1.0, 0.0)]).unwrap();
+    assert_eq!(q.vertices().len(), 4);
+    assert!(q.area() > 0.0);
+    // Tiny and huge polygons validate at the same relative tolerances.
+    assert!(p(&[(0.0, 0.0), (1e-6, 0.0), (0.0, 1e-6)]).is_ok());
+    assert!(p(&[(1e6, 1e6), (2e6, 1e6), (1e6, 2e6)]).is_ok());
+}
+
+#[test]
+fn boundary_queries() {
+    let q = ConvexPolygon::unit_square();
+    assert!(q.on_boundary(Point::new(0.0, 0.3)));
+    assert!(q.on_boundary(Point::new(1.0 + 1e-13, 0.3)));
+    assert!(!q.on_boundary(Point::new(0.5, 0.5)));
+    assert!((q.distance_to_boundary(Point::new(0.25, 0.5)) - 0.25).abs() < 1e-15);
+    assert!((q.distance_to_boundary(Point::new(2.0, 2.0)) - 2f64.sqrt()).abs() < 1e-15);
+    assert!(q.contains(Point::new(1.0, 1.0)) && !q.contains(Point::new(1.0 + 1e-9, 0.5)));
+    assert_eq!(q.closest_point(Point::new(2.0, 0.5)), Point::new(1.0, 0.5));
+    assert!((q.centroid() - Point::new(0.5, 0.5)).norm() < 1e-15);
+}

@@ -1,0 +1,2 @@
+//! The property and invariant suites live in this package's test targets (one file per
+//! crate or capability, e.g. `geometry.rs`); this library is empty.
