@@ -37,36 +37,128 @@ impl HalfPlane {
     /// Signed value `normal · (x - point)`: negative inside, zero on the line, positive outside.
     #[inline]
     pub fn value(&self, x: Point) -> f64 {
+        // Plain multiply-add: `f64::mul_add` is a slow library call on targets built
+        // without the FMA feature (the default x86-64 target).
         let d = x - self.point;
-        self.normal.x.mul_add(d.x, self.normal.y * d.y)
+        self.normal.x * d.x + self.normal.y * d.y
     }
 }
 
 /// Clip the convex polygon `(src, src_labels)` (edge k runs from `src[k]` to `src[k+1]`
 /// and carries `src_labels[k]`) by `plane`, writing the result to `dst`/`dst_labels`
-/// (cleared first). New edges on the clip line carry `plane_label`.
+/// (cleared first). New edges on the clip line carry `plane_label`. `values` is scratch
+/// space for the signed values of the vertices.
 ///
-/// Emitted points closer than `merge` to the previously emitted point are merged into
-/// it (the surviving vertex takes the later edge's label), so no edge is shorter than
-/// `merge` and edge directions stay meaningful.
+/// Emitted points closer than `merge` to their neighbour are merged into it (the
+/// surviving vertex takes the later edge's label), so no edge is shorter than `merge`
+/// and edge directions stay meaningful.
 ///
 /// Returns `false`, leaving `dst` untouched, when the polygon lies entirely inside the
 /// half-plane (nothing to clip). Allocates only if `dst` must grow.
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn clip_convex<L: Copy>(
     src: &[Point],
     src_labels: &[L],
     plane: &HalfPlane,
     plane_label: L,
     merge: f64,
+    values: &mut Vec<f64>,
     dst: &mut Vec<Point>,
     dst_labels: &mut Vec<L>,
 ) -> bool {
     let n = src.len();
     debug_assert_eq!(n, src_labels.len());
-    // Quick accept: the whole polygon is inside.
-    if src.iter().all(|&v| plane.value(v) <= 0.0) {
+    // Values of all vertices, and the quick accept (the common case for far candidates).
+    values.resize(n, 0.0);
+    let mut max_value = f64::NEG_INFINITY;
+    for (slot, &v) in values.iter_mut().zip(src) {
+        *slot = plane.value(v);
+        max_value = max_value.max(*slot);
+    }
+    if max_value <= 0.0 {
         return false;
     }
+    // Outside vertices of a convex polygon form one cyclic run; find where it starts
+    // and ends (an inside -> outside and an outside -> inside transition).
+    let mut first_out = usize::MAX; // index s: vals[s-1] <= 0 < vals[s]
+    let mut last_out = usize::MAX; // index e: vals[e] > 0 >= vals[e+1]
+    let mut transitions = 0;
+    for k in 0..n {
+        let prev = values[if k == 0 { n - 1 } else { k - 1 }];
+        let cur = values[k];
+        if prev <= 0.0 && cur > 0.0 {
+            first_out = k;
+            transitions += 1;
+        }
+        if prev > 0.0 && cur <= 0.0 {
+            last_out = if k == 0 { n - 1 } else { k - 1 };
+        }
+    }
+    if transitions == 0 {
+        // Some vertex is outside and none inside: the intersection is empty.
+        dst.clear();
+        dst_labels.clear();
+        return true;
+    }
+    if transitions > 1 {
+        // Rounding made the outside set non-contiguous (a nearly degenerate cut).
+        clip_general(src, src_labels, values, plane_label, merge, dst, dst_labels);
+        return true;
+    }
+    dst.clear();
+    dst_labels.clear();
+    let merge2 = merge * merge;
+    let (s, e) = (first_out, last_out);
+    let before_s = if s == 0 { n - 1 } else { s - 1 };
+    let after_e = if e + 1 == n { 0 } else { e + 1 };
+    // Inside run: after_e ..= before_s (cyclic). Copied element by element: the runs
+    // are a handful of vertices, too short for a `memcpy` call to pay off.
+    dst.reserve(n + 2);
+    dst_labels.reserve(n + 2);
+    let mut k = after_e;
+    loop {
+        dst.push(src[k]);
+        dst_labels.push(src_labels[k]);
+        if k == before_s {
+            break;
+        }
+        k = if k + 1 == n { 0 } else { k + 1 };
+    }
+    // Entry point on edge (before_s -> s), then the clip edge, then the exit point on
+    // edge (e -> after_e), which continues along edge e.
+    let x_in = intersect(src[before_s], src[s], values[before_s], values[s]);
+    let x_out = intersect(src[e], src[after_e], values[e], values[after_e]);
+    let last = *dst.last().expect("the inside run is not empty");
+    if (x_in - last).norm_squared() <= merge2 {
+        *dst_labels.last_mut().expect("parallel") = plane_label;
+    } else {
+        dst.push(x_in);
+        dst_labels.push(plane_label);
+    }
+    let last = *dst.last().expect("not empty");
+    let first = dst[0];
+    if (x_out - last).norm_squared() <= merge2 {
+        // The clip edge is degenerate: the previous vertex continues along edge e.
+        *dst_labels.last_mut().expect("parallel") = src_labels[e];
+    } else if (x_out - first).norm_squared() > merge2 {
+        dst.push(x_out);
+        dst_labels.push(src_labels[e]);
+    }
+    true
+}
+
+/// The general Sutherland–Hodgman pass, for the rare cut where rounding makes the
+/// outside vertices non-contiguous.
+fn clip_general<L: Copy>(
+    src: &[Point],
+    src_labels: &[L],
+    values: &[f64],
+    plane_label: L,
+    merge: f64,
+    dst: &mut Vec<Point>,
+    dst_labels: &mut Vec<L>,
+) {
+    let n = src.len();
     dst.clear();
     dst_labels.clear();
     let merge2 = merge * merge;
@@ -81,15 +173,10 @@ pub(crate) fn clip_convex<L: Copy>(
         dst.push(x);
         dst_labels.push(label);
     };
-    let mut s_cur = plane.value(src[0]);
     for k in 0..n {
-        let cur = src[k];
-        let next = src[(k + 1) % n];
-        let s_next = if k + 1 == n {
-            plane.value(src[0])
-        } else {
-            plane.value(next)
-        };
+        let k1 = if k + 1 == n { 0 } else { k + 1 };
+        let (cur, next) = (src[k], src[k1]);
+        let (s_cur, s_next) = (values[k], values[k1]);
         let inside_cur = s_cur <= 0.0;
         let inside_next = s_next <= 0.0;
         if inside_cur {
@@ -106,7 +193,6 @@ pub(crate) fn clip_convex<L: Copy>(
         } else if inside_next && s_next < 0.0 {
             push(intersect(cur, next, s_cur, s_next), src_labels[k], dst, dst_labels);
         }
-        s_cur = s_next;
     }
     // Close the loop: a last vertex that duplicates the first is dropped.
     if dst.len() >= 2 {
@@ -117,7 +203,6 @@ pub(crate) fn clip_convex<L: Copy>(
             dst_labels.pop();
         }
     }
-    true
 }
 
 /// The point where segment `a -> b` crosses the line, given the signed values at its

@@ -6,7 +6,7 @@ use crate::{GeometryError, Point, Tolerances, Vector};
 /// `a × b`, the z component of the cross product.
 #[inline]
 pub(crate) fn cross(a: Vector, b: Vector) -> f64 {
-    a.x.mul_add(b.y, -(a.y * b.x))
+    a.x * b.y - a.y * b.x
 }
 
 /// Width or height of the bounding box, whichever is larger; the length scale that
@@ -411,16 +411,21 @@ impl ConvexPolygon {
         let mut out = Vec::with_capacity(self.vertices.len() + 1);
         let mut out_labels = Vec::with_capacity(self.vertices.len() + 1);
         let merge = self.tolerances.vertex_merge * self.scale;
+        let mut values = Vec::with_capacity(self.vertices.len());
         if !clip_convex(
             &self.vertices,
             &labels,
             plane,
             (),
             merge,
+            &mut values,
             &mut out,
             &mut out_labels,
         ) {
             return Some(self.clone());
+        }
+        if out.len() < 3 {
+            return None;
         }
         ConvexPolygon::new_with(&out, self.tolerances).ok()
     }

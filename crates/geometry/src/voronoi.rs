@@ -32,6 +32,8 @@ pub struct CellWorkspace {
     sources: Vec<EdgeSource>,
     tmp_vertices: Vec<Point>,
     tmp_sources: Vec<EdgeSource>,
+    values: Vec<f64>,
+    keys: Vec<u64>,
     candidates: Vec<(f64, Point, usize)>,
     radius2: f64,
 }
@@ -61,14 +63,36 @@ impl CellWorkspace {
         coincident: f64,
         merge: f64,
     ) -> Result<(), GeometryError> {
-        self.candidates.sort_unstable_by(|a, b| {
-            a.0.total_cmp(&b.0)
-                .then(a.1.x.total_cmp(&b.1.x))
-                .then(a.1.y.total_cmp(&b.1.y))
-        });
+        // Sort 8-byte keys, not the 32-byte candidates: the bits of d² (non-negative
+        // floats order like their bit patterns) with the low bits replaced by the
+        // candidate's slot. Distances equal to within 2^(bits-52) relative tie-break
+        // by slot, i.e. by gather order, which depends on positions only (rows of
+        // buckets in order, bucket contents sorted by position), so the cell does not
+        // depend on how the robots are numbered. Any order gives the same cell up to
+        // rounding; nearest-first just makes the security radius shrink fastest.
+        let len = self.candidates.len();
+        let bits = usize::BITS - len.leading_zeros();
+        let mask = (1u64 << bits) - 1;
+        self.keys.clear();
+        self.keys.extend(
+            self.candidates
+                .iter()
+                .enumerate()
+                .map(|(slot, c)| (c.0.to_bits() & !mask) | slot as u64),
+        );
+        let keys = &mut self.keys;
+        for k in 1..keys.len() {
+            let item = keys[k];
+            let mut m = k;
+            while m > 0 && item < keys[m - 1] {
+                keys[m] = keys[m - 1];
+                m -= 1;
+            }
+            keys[m] = item;
+        }
         let coincident2 = coincident * coincident;
-        for c in 0..self.candidates.len() {
-            let (d2, q, j) = self.candidates[c];
+        for k in 0..self.keys.len() {
+            let (d2, q, j) = self.candidates[(self.keys[k] & mask) as usize];
             if d2 <= coincident2 {
                 return Err(GeometryError::CoincidentGenerators {
                     first: robot.min(j),
@@ -86,6 +110,7 @@ impl CellWorkspace {
                 &plane,
                 EdgeSource::Generator(j),
                 merge,
+                &mut self.values,
                 &mut self.tmp_vertices,
                 &mut self.tmp_sources,
             ) {
@@ -275,15 +300,16 @@ fn check_generator(region: &ConvexPolygon, index: usize, p: Point) -> Result<(),
     Ok(())
 }
 
-fn edge_length(vertices: &[Point], k: usize) -> f64 {
-    (vertices[(k + 1) % vertices.len()] - vertices[k]).norm()
+fn edge_length2(vertices: &[Point], k: usize) -> f64 {
+    let k1 = if k + 1 == vertices.len() { 0 } else { k + 1 };
+    (vertices[k1] - vertices[k]).norm_squared()
 }
 
 fn neighbors_of(vertices: &[Point], sources: &[EdgeSource], tol: f64, out: &mut Vec<usize>) {
     let start = out.len();
     for (k, s) in sources.iter().enumerate() {
         if let EdgeSource::Generator(j) = *s {
-            if edge_length(vertices, k) > tol {
+            if edge_length2(vertices, k) > tol * tol {
                 out.push(j);
             }
         }
@@ -304,7 +330,7 @@ fn touches_boundary(vertices: &[Point], sources: &[EdgeSource], tol: f64) -> boo
     sources
         .iter()
         .enumerate()
-        .any(|(k, s)| matches!(s, EdgeSource::Boundary(_)) && edge_length(vertices, k) > tol)
+        .any(|(k, s)| matches!(s, EdgeSource::Boundary(_)) && edge_length2(vertices, k) > tol * tol)
 }
 
 /// Uniform bucket grid over the region's bounding box.
@@ -316,6 +342,7 @@ struct Grid {
     nx: usize,
     ny: usize,
     start: Vec<usize>,
+    cursor: Vec<usize>,
     items: Vec<(Point, usize)>,
 }
 
@@ -347,12 +374,21 @@ impl Grid {
         self.items.clear();
         self.items.resize(generators.len(), (Point::origin(), 0));
         // Fill using a running cursor per bucket (reuse `start` shifted by one).
-        let mut cursor: Vec<usize> = self.start[..nb].to_vec();
+        self.cursor.clear();
+        self.cursor.extend_from_slice(&self.start[..nb]);
         for (i, &p) in generators.iter().enumerate() {
             let b = self.bucket_of(p);
-            let slot = &mut cursor[b.1 * self.nx + b.0];
+            let slot = &mut self.cursor[b.1 * self.nx + b.0];
             self.items[*slot] = (p, i);
             *slot += 1;
+        }
+        // Bucket contents in position order (not index order), so that the candidate
+        // order, and with it every rounding, depends on positions only.
+        for b in 0..nb {
+            let bucket = &mut self.items[self.start[b]..self.start[b + 1]];
+            if bucket.len() > 1 {
+                bucket.sort_unstable_by(|a, c| a.0.x.total_cmp(&c.0.x).then_with(|| a.0.y.total_cmp(&c.0.y)));
+            }
         }
     }
 
@@ -363,12 +399,6 @@ impl Grid {
         let bx = (fx.max(0.0) as usize).min(self.nx - 1);
         let by = (fy.max(0.0) as usize).min(self.ny - 1);
         (bx, by)
-    }
-
-    #[inline]
-    fn bucket(&self, bx: usize, by: usize) -> &[(Point, usize)] {
-        let b = by * self.nx + bx;
-        &self.items[self.start[b]..self.start[b + 1]]
     }
 
     /// A lower bound on the distance from `p` (in bucket `(bx, by)`) to every site outside
@@ -390,37 +420,79 @@ impl Grid {
         d.max(0.0)
     }
 
-    /// Queue the sites of ring `r` around `(bx, by)` (all buckets at Chebyshev distance r).
+    /// Queue the sites of buckets `x0..=x1` of row `y` (clamped to the grid) that are
+    /// nearer to `p` than `limit2.sqrt()`, except `skip`. A row's buckets are contiguous
+    /// in `items`, so this is one slice.
+    #[inline]
+    #[allow(clippy::too_many_arguments)]
+    fn queue_row(
+        &self,
+        p: Point,
+        x0: isize,
+        x1: isize,
+        y: isize,
+        limit2: f64,
+        skip: usize,
+        out: &mut Vec<(f64, Point, usize)>,
+    ) {
+        if y < 0 || y >= self.ny as isize {
+            return;
+        }
+        let (x0, x1) = (x0.max(0), x1.min(self.nx as isize - 1));
+        if x0 > x1 {
+            return;
+        }
+        let row = y as usize * self.nx;
+        let items = &self.items[self.start[row + x0 as usize]..self.start[row + x1 as usize + 1]];
+        for &(q, j) in items {
+            let d2 = (q - p).norm_squared();
+            if d2 < limit2 && j != skip {
+                out.push((d2, q, j));
+            }
+        }
+    }
+
+    /// Queue the sites of the block of rings `0..=r` around `(bx, by)`.
+    fn queue_block(&self, p: Point, bx: usize, by: usize, r: usize, skip: usize, out: &mut Vec<(f64, Point, usize)>) {
+        let (bx, by, r) = (bx as isize, by as isize, r as isize);
+        for y in by - r..=by + r {
+            self.queue_row(p, bx - r, bx + r, y, f64::INFINITY, skip, out);
+        }
+    }
+
+    /// Queue the sites of ring `r` (the buckets at Chebyshev distance exactly r) nearer
+    /// than `limit2.sqrt()`, skipping rows and columns that are entirely farther.
+    #[allow(clippy::too_many_arguments)]
     fn queue_ring(
         &self,
         p: Point,
         bx: usize,
         by: usize,
         r: usize,
+        limit2: f64,
+        skip: usize,
         out: &mut Vec<(f64, Point, usize)>,
     ) {
-        let (x0, x1) = (bx as isize - r as isize, bx as isize + r as isize);
-        let (y0, y1) = (by as isize - r as isize, by as isize + r as isize);
-        let (nx, ny) = (self.nx as isize, self.ny as isize);
-        let take = |x: isize, y: isize, out: &mut Vec<(f64, Point, usize)>| {
-            if (0..nx).contains(&x) && (0..ny).contains(&y) {
-                for &(q, j) in self.bucket(x as usize, y as usize) {
-                    out.push(((q - p).norm_squared(), q, j));
-                }
+        let (bxi, byi, ri) = (bx as isize, by as isize, r as isize);
+        // Distances from p to the ring's four sides (lines), to prune whole sides.
+        let left = p.x - (self.origin.x + (bxi - ri) as f64 * self.h + self.h);
+        let right = self.origin.x + (bxi + ri) as f64 * self.h - p.x;
+        let below = p.y - (self.origin.y + (byi - ri) as f64 * self.h + self.h);
+        let above = self.origin.y + (byi + ri) as f64 * self.h - p.y;
+        let near = |d: f64| d <= 0.0 || d * d < limit2;
+        if near(below) {
+            self.queue_row(p, bxi - ri, bxi + ri, byi - ri, limit2, skip, out);
+        }
+        if near(above) {
+            self.queue_row(p, bxi - ri, bxi + ri, byi + ri, limit2, skip, out);
+        }
+        for y in byi - ri + 1..=byi + ri - 1 {
+            if near(left) {
+                self.queue_row(p, bxi - ri, bxi - ri, y, limit2, skip, out);
             }
-        };
-        if r == 0 {
-            take(x0, y0, out);
-            return;
-        }
-        // Bottom and top rows in full, then the left and right columns between them.
-        for x in x0.max(0)..=x1.min(nx - 1) {
-            take(x, y0, out);
-            take(x, y1, out);
-        }
-        for y in (y0 + 1).max(0)..=(y1 - 1).min(ny - 1) {
-            take(x0, y, out);
-            take(x1, y, out);
+            if near(right) {
+                self.queue_row(p, bxi + ri, bxi + ri, y, limit2, skip, out);
+            }
         }
     }
 }
@@ -460,8 +532,10 @@ pub struct VoronoiPartition {
     generators: Vec<Point>,
     vertices: Vec<Point>,
     sources: Vec<EdgeSource>,
-    cell_start: Vec<usize>,
-    neighbor_start: Vec<usize>,
+    /// `vertices[cell_range[i].0..cell_range[i].1]` is cell i (cells are stored in the
+    /// order they were computed, which is bucket order, for memory locality).
+    cell_range: Vec<(usize, usize)>,
+    neighbor_range: Vec<(usize, usize)>,
     neighbors: Vec<usize>,
     touches_boundary: Vec<bool>,
     grid: Grid,
@@ -500,8 +574,8 @@ impl VoronoiPartition {
         self.generators.clear();
         self.vertices.clear();
         self.sources.clear();
-        self.cell_start.clear();
-        self.neighbor_start.clear();
+        self.cell_range.clear();
+        self.neighbor_range.clear();
         self.neighbors.clear();
         self.touches_boundary.clear();
     }
@@ -523,31 +597,35 @@ impl VoronoiPartition {
         );
         self.generators.extend_from_slice(generators);
         self.grid.build(region, generators);
-        self.cell_start.push(0);
-        self.neighbor_start.push(0);
+        let n = generators.len();
+        self.cell_range.resize(n, (0, 0));
+        self.neighbor_range.resize(n, (0, 0));
+        self.touches_boundary.resize(n, false);
         let grid = &self.grid;
         let ws = &mut self.work;
-        for (i, &p) in generators.iter().enumerate() {
+        // Sites in bucket order: neighbouring sites' buckets stay in cache.
+        for &(p, i) in &grid.items {
             ws.reset(region, p);
             let (bx, by) = grid.bucket_of(p);
-            let mut r = 1;
-            // Rings 0 and 1 together first, then one ring at a time.
-            grid.queue_ring(p, bx, by, 0, &mut ws.candidates);
-            grid.queue_ring(p, bx, by, 1, &mut ws.candidates);
-            remove_self(&mut ws.candidates, i);
+            // Rings 0 and 1 together first, then one ring at a time, each filtered by
+            // the security radius of the cell so far. Coincident generators are always
+            // in rings 0..=1 (they share or neighbour a bucket), so they are always seen.
+            grid.queue_block(p, bx, by, 1, i, &mut ws.candidates);
             ws.clip_candidates(i, p, coincident, merge)?;
+            let mut r = 1;
             while grid.unseen_distance(p, bx, by, r) < ws.security_radius() {
                 r += 1;
-                grid.queue_ring(p, bx, by, r, &mut ws.candidates);
+                grid.queue_ring(p, bx, by, r, 4.0 * ws.radius2, i, &mut ws.candidates);
                 ws.clip_candidates(i, p, coincident, merge)?;
             }
+            let start = self.vertices.len();
             self.vertices.extend_from_slice(&ws.vertices);
             self.sources.extend_from_slice(&ws.sources);
-            self.cell_start.push(self.vertices.len());
+            self.cell_range[i] = (start, self.vertices.len());
+            let start = self.neighbors.len();
             neighbors_of(&ws.vertices, &ws.sources, edge_tol, &mut self.neighbors);
-            self.neighbor_start.push(self.neighbors.len());
-            self.touches_boundary
-                .push(touches_boundary(&ws.vertices, &ws.sources, edge_tol));
+            self.neighbor_range[i] = (start, self.neighbors.len());
+            self.touches_boundary[i] = touches_boundary(&ws.vertices, &ws.sources, edge_tol);
         }
         self.symmetrise_neighbors();
         Ok(())
@@ -561,9 +639,8 @@ impl VoronoiPartition {
         let n = self.generators.len();
         let mut missing: Vec<(usize, usize)> = Vec::new();
         for i in 0..n {
-            for &j in &self.neighbors[self.neighbor_start[i]..self.neighbor_start[i + 1]] {
-                let nj = &self.neighbors[self.neighbor_start[j]..self.neighbor_start[j + 1]];
-                if nj.binary_search(&i).is_err() {
+            for &j in self.neighbors(i) {
+                if self.neighbors(j).binary_search(&i).is_err() {
                     missing.push((j, i));
                 }
             }
@@ -576,13 +653,12 @@ impl VoronoiPartition {
             lists[a].push(b);
         }
         self.neighbors.clear();
-        self.neighbor_start.clear();
-        self.neighbor_start.push(0);
-        for mut l in lists {
+        for (i, mut l) in lists.into_iter().enumerate() {
             l.sort_unstable();
             l.dedup();
+            let start = self.neighbors.len();
             self.neighbors.extend_from_slice(&l);
-            self.neighbor_start.push(self.neighbors.len());
+            self.neighbor_range[i] = (start, self.neighbors.len());
         }
     }
 
@@ -606,7 +682,8 @@ impl VoronoiPartition {
     /// # Panics
     /// If `i >= self.len()`.
     pub fn cell(&self, i: usize) -> PolygonView<'_> {
-        PolygonView::new_unchecked(&self.vertices[self.cell_start[i]..self.cell_start[i + 1]])
+        let (a, b) = self.cell_range[i];
+        PolygonView::new_unchecked(&self.vertices[a..b])
     }
 
     /// Cell `V_i` as an owned, re-validated [`ConvexPolygon`] (edges shorter than the
@@ -620,12 +697,14 @@ impl VoronoiPartition {
 
     /// What made each edge of cell i (edge k runs from vertex k to k + 1).
     pub fn edge_sources(&self, i: usize) -> &[EdgeSource] {
-        &self.sources[self.cell_start[i]..self.cell_start[i + 1]]
+        let (a, b) = self.cell_range[i];
+        &self.sources[a..b]
     }
 
     /// The Voronoi neighbours of i, sorted by index.
     pub fn neighbors(&self, i: usize) -> &[usize] {
-        &self.neighbors[self.neighbor_start[i]..self.neighbor_start[i + 1]]
+        let (a, b) = self.neighbor_range[i];
+        &self.neighbors[a..b]
     }
 
     /// Whether cell i shares a segment of positive length with the boundary of Q.
@@ -641,11 +720,8 @@ impl VoronoiPartition {
             .iter()
             .enumerate()
             .filter(|(_, s)| **s == EdgeSource::Generator(j))
-            .map(|(k, _)| edge_length(v, k))
+            .map(|(k, _)| edge_length2(v, k).sqrt())
             .sum()
     }
 }
 
-fn remove_self(candidates: &mut Vec<(f64, Point, usize)>, i: usize) {
-    candidates.retain(|c| c.2 != i);
-}
