@@ -1,6 +1,7 @@
 //! Seeded inputs shared by the benches.
 
-use ladybug_geometry::Point;
+use ladybug_geometry::{ConvexPolygon, Point, VoronoiPartition};
+use ladybug_quadrature::{Rule, coverage_moments};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -13,4 +14,43 @@ pub fn uniform_unit_square(n: usize, seed: u64) -> Vec<Point> {
     (0..n)
         .map(|_| Point::new(rng.random::<f64>(), rng.random::<f64>()))
         .collect()
+}
+
+/// The paper's Gaussian width (eq. 11, sec. III-B).
+pub const SIGMA: f64 = 0.18;
+
+/// The paper's Gaussian centres (sec. III-B).
+pub const MEANS: [[f64; 2]; 2] = [[1.0 / 6.0, 1.0 / 6.0], [5.0 / 6.0, 5.0 / 6.0]];
+
+/// The paper's sensory function (eq. 11), with its normalisation exactly as printed:
+/// `φ(q) = Σ_j 100 / (σ √(2π)) exp(−‖q − μ_j‖² / (2σ²))`.
+pub fn paper_density(q: Point) -> f64 {
+    let norm = 100.0 / (SIGMA * (2.0 * std::f64::consts::PI).sqrt());
+    MEANS
+        .iter()
+        .map(|m| {
+            let (dx, dy) = (q.x - m[0], q.y - m[1]);
+            norm * (-(dx * dx + dy * dy) / (2.0 * SIGMA * SIGMA)).exp()
+        })
+        .sum()
+}
+
+/// A "real" partition: `n` robots drawn uniformly from `seed`, then `iterations` Lloyd
+/// steps (each robot moves to its cell's centroid under the paper's density, degree-20
+/// rule), which is where the controllers drive the network. Returns the robots and cells.
+pub fn lloyd_partition(n: usize, seed: u64, iterations: usize) -> (Vec<Point>, VoronoiPartition) {
+    let q = ConvexPolygon::unit_square();
+    let mut p = uniform_unit_square(n, seed);
+    let rule = Rule::Triangle { degree: 20 };
+    let mut v = VoronoiPartition::new(&q, &p).expect("distinct seeded points");
+    for _ in 0..iterations {
+        for (i, pi) in p.iter_mut().enumerate() {
+            *pi = coverage_moments(v.cell(i), *pi, &rule, paper_density)
+                .expect("positive density")
+                .centroid;
+        }
+        v.recompute(&q, &p)
+            .expect("centroids are distinct and inside Q");
+    }
+    (p, v)
 }

@@ -1,3 +1,55 @@
-//! Quadrature over convex cells (work in progress).
+//! Integrals over convex cells: exact where possible, error-controlled elsewhere.
+//!
+//! Every control law of the paper needs integrals over a Voronoi cell: the mass, first
+//! moment and centroid (eq. 2–3), the cost (eq. 1), and for the adaptive law the vector
+//! and matrix moments of the basis functions (eq. 14, 21). [`integrate`] does any number
+//! of them from one set of density evaluations; [`coverage_moments`] packages the
+//! non-adaptive ones.
+//!
+//! ```
+//! use ladybug_geometry::{ConvexPolygon, Point, VoronoiPartition};
+//! use ladybug_quadrature::{Rule, coverage_moments};
+//!
+//! // The paper's density (eq. 11): two Gaussians, sigma = 0.18.
+//! let sigma: f64 = 0.18;
+//! let norm = 100.0 / (sigma * (2.0 * std::f64::consts::PI).sqrt());
+//! let phi = |q: Point| {
+//!     [Point::new(1.0 / 6.0, 1.0 / 6.0), Point::new(5.0 / 6.0, 5.0 / 6.0)]
+//!         .iter()
+//!         .map(|mu| norm * (-(q - mu).norm_squared() / (2.0 * sigma * sigma)).exp())
+//!         .sum::<f64>()
+//! };
+//! let q = ConvexPolygon::unit_square();
+//! let robots = [Point::new(0.2, 0.3), Point::new(0.7, 0.6), Point::new(0.4, 0.9)];
+//! let cells = VoronoiPartition::new(&q, &robots).unwrap();
+//! let m = coverage_moments(cells.cell(0), robots[0], &Rule::default(), phi).unwrap();
+//! assert!(m.mass > 0.0 && cells.cell(0).signed_distance(m.centroid) > 0.0);
+//! ```
+//!
+//! # Rules
+//! - [`Rule::Triangle`]: fan triangulation plus the Xiao–Gimbutas symmetric rules of
+//!   degree 1 to 30 ([`triangle_tables`]), positive weights, interior points.
+//! - [`Rule::Adaptive`]: subdivision until a relative tolerance is met, with its error
+//!   estimate and evaluation count in the [`Report`].
+//! - [`Rule::PaperGrid`]: the paper's 7×7 grid, to reproduce the paper.
+//! - [`exact`]: area, first and second moments (any monomial) by Green's theorem, for
+//!   constant densities and as the test oracle.
+//!
+//! # Paper mapping
+//! | paper | item |
+//! |---|---|
+//! | `M_{V_i}`, `L_{V_i}` (eq. 2), `C_{V_i}` (eq. 3) | [`CoverageMoments`] |
+//! | `e_i = C_{V_i} − p_i` (eq. 4) | [`CoverageMoments::error`] |
+//! | the cell's term of `H(P)` (eq. 1) | [`CoverageMoments::cost`] |
+//! | "a 7×7 grid" (sec. III-B) | [`Rule::PaperGrid`] |
 
+mod adaptive;
+mod coverage;
+mod error;
+pub mod exact;
+mod rules;
 pub mod triangle_tables;
+
+pub use coverage::{CoverageMoments, coverage_moments};
+pub use error::QuadratureError;
+pub use rules::{ADAPTIVE_DEGREES, MAX_DEGREE, Report, Rule, integrate};

@@ -1,0 +1,158 @@
+//! Adaptive subdivision of the fan's triangles until a relative tolerance is met.
+
+use crate::QuadratureError;
+use crate::rules::{ADAPTIVE_DEGREES, Report, triangle};
+use crate::triangle_tables::{TriangleRule, xiao_gimbutas};
+use ladybug_geometry::{Point, PolygonView};
+
+struct Piece {
+    tri: [Point; 3],
+    /// Offset of this piece's data in the flat buffers (`dim` values each).
+    slot: usize,
+}
+
+/// See [`crate::Rule::Adaptive`]. Allocates its working lists once per call (not per
+/// point); the integrand writes into a scratch buffer so that `|f|` can be accumulated.
+pub(crate) fn integrate<F>(
+    cell: PolygonView<'_>,
+    tolerance: f64,
+    max_evaluations: usize,
+    out: &mut [f64],
+    f: &mut F,
+) -> Result<Report, QuadratureError>
+where
+    F: FnMut(Point, f64, &mut [f64]),
+{
+    if !(tolerance.is_finite() && tolerance > 0.0) {
+        return Err(QuadratureError::InvalidTolerance { tolerance });
+    }
+    let low = xiao_gimbutas(ADAPTIVE_DEGREES.0).expect("tabulated");
+    let high = xiao_gimbutas(ADAPTIVE_DEGREES.1).expect("tabulated");
+    let dim = out.len();
+    let per_piece = low.points.len() + high.points.len();
+    // Flat per-piece data: high-rule integral, |high − low|, and ∫|f| (high rule).
+    let mut value: Vec<f64> = Vec::new();
+    let mut diff: Vec<f64> = Vec::new();
+    let mut magnitude: Vec<f64> = Vec::new();
+    let mut scratch = vec![0.0; dim];
+    let mut low_sum = vec![0.0; dim];
+    let mut pieces: Vec<Piece> = Vec::new();
+    let mut free: Vec<usize> = Vec::new();
+    let mut evaluations = 0;
+
+    let mut evaluate = |tri: [Point; 3],
+                        value: &mut Vec<f64>,
+                        diff: &mut Vec<f64>,
+                        magnitude: &mut Vec<f64>,
+                        free: &mut Vec<usize>|
+     -> usize {
+        let slot = free.pop().unwrap_or_else(|| {
+            let s = value.len();
+            value.resize(s + dim, 0.0);
+            diff.resize(s + dim, 0.0);
+            magnitude.resize(s + dim, 0.0);
+            s
+        });
+        let (hi, di, ma) = (
+            &mut value[slot..slot + dim],
+            &mut diff[slot..slot + dim],
+            &mut magnitude[slot..slot + dim],
+        );
+        hi.fill(0.0);
+        ma.fill(0.0);
+        with_abs(high, tri, hi, ma, &mut scratch, f);
+        low_sum.fill(0.0);
+        triangle(low, tri[0], tri[1], tri[2], &mut low_sum, f);
+        for c in 0..dim {
+            di[c] = (hi[c] - low_sum[c]).abs();
+        }
+        slot
+    };
+
+    let v = cell.vertices();
+    for k in 1..v.len() - 1 {
+        let tri = [v[0], v[k], v[k + 1]];
+        let slot = evaluate(tri, &mut value, &mut diff, &mut magnitude, &mut free);
+        pieces.push(Piece { tri, slot });
+        evaluations += per_piece;
+    }
+    loop {
+        // Totals per component.
+        let mut estimate: f64 = 0.0;
+        let mut worst = (0usize, -1.0f64);
+        for c in 0..dim {
+            let (mut err, mut mag) = (0.0, 0.0);
+            for p in &pieces {
+                err += diff[p.slot + c];
+                mag += magnitude[p.slot + c];
+            }
+            let rel = if mag > 0.0 { err / mag } else { 0.0 };
+            estimate = estimate.max(rel);
+            if rel > tolerance {
+                for (idx, p) in pieces.iter().enumerate() {
+                    let share = diff[p.slot + c] / mag;
+                    if share > worst.1 {
+                        worst = (idx, share);
+                    }
+                }
+            }
+        }
+        if estimate <= tolerance {
+            out.fill(0.0);
+            for p in &pieces {
+                for c in 0..dim {
+                    out[c] += value[p.slot + c];
+                }
+            }
+            return Ok(Report {
+                evaluations,
+                error_estimate: Some(estimate),
+            });
+        }
+        if evaluations + 4 * per_piece > max_evaluations {
+            return Err(QuadratureError::ToleranceNotMet {
+                tolerance,
+                evaluations,
+                estimate,
+            });
+        }
+        let Piece {
+            tri: [a, b, c],
+            slot,
+        } = pieces.swap_remove(worst.0);
+        free.push(slot);
+        let (ab, bc, ca) = (
+            Point::from((a.coords + b.coords) * 0.5),
+            Point::from((b.coords + c.coords) * 0.5),
+            Point::from((c.coords + a.coords) * 0.5),
+        );
+        for tri in [[a, ab, ca], [ab, b, bc], [ca, bc, c], [ab, bc, ca]] {
+            let slot = evaluate(tri, &mut value, &mut diff, &mut magnitude, &mut free);
+            pieces.push(Piece { tri, slot });
+        }
+        evaluations += 4 * per_piece;
+    }
+}
+
+/// One triangle by `t`, accumulating the integral into `acc` and `∫|f|` into `abs`.
+fn with_abs<F>(
+    t: &TriangleRule,
+    tri: [Point; 3],
+    acc: &mut [f64],
+    abs: &mut [f64],
+    scratch: &mut [f64],
+    f: &mut F,
+) where
+    F: FnMut(Point, f64, &mut [f64]),
+{
+    let (a, e1, e2) = (tri[0], tri[1] - tri[0], tri[2] - tri[0]);
+    let area = 0.5 * (e1.x * e2.y - e1.y * e2.x);
+    for (&[xi, eta], &w) in t.points.iter().zip(t.weights) {
+        scratch.fill(0.0);
+        f(a + e1 * xi + e2 * eta, area * w, scratch);
+        for ((s, a), m) in scratch.iter().zip(acc.iter_mut()).zip(abs.iter_mut()) {
+            *a += s;
+            *m += s.abs();
+        }
+    }
+}

@@ -1,0 +1,220 @@
+//! The integration rules and the one-pass integrator.
+
+use crate::QuadratureError;
+use crate::triangle_tables::{TriangleRule, XIAO_GIMBUTAS, xiao_gimbutas};
+use ladybug_geometry::{Point, PolygonView, Vector};
+
+/// Highest tabulated triangle degree.
+pub const MAX_DEGREE: u32 = 30;
+
+/// Lower and higher degree of the adaptive rule's error estimate: each triangle is
+/// integrated by both, the difference estimates the error of the lower one (so the
+/// estimate is pessimistic for the returned, higher-degree value). 25 + 49 points.
+pub const ADAPTIVE_DEGREES: (u32, u32) = (10, 15);
+
+/// How to integrate over a convex cell.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Rule {
+    /// Fan triangulation from the first vertex; each triangle by the Xiao–Gimbutas
+    /// symmetric rule of this degree (1 to 30; exact for polynomials of that degree,
+    /// positive weights, interior points).
+    Triangle {
+        /// Polynomial degree integrated exactly.
+        degree: u32,
+    },
+    /// Adaptive subdivision to a relative tolerance: every triangle of the fan is
+    /// integrated with the degree-10 and degree-15 rules; the triangle with the largest
+    /// estimated error is split into four at its edge midpoints, until for every
+    /// integrand component c the summed estimate `Σ_t |I15_t[c] − I10_t[c]|` is at most
+    /// `tolerance × ∫ |f_c|`. Returns the degree-15 sums.
+    Adaptive {
+        /// Relative tolerance (per component, relative to `∫ |f_c|`).
+        tolerance: f64,
+        /// Evaluation budget; exceeding it is [`QuadratureError::ToleranceNotMet`].
+        max_evaluations: usize,
+    },
+    /// The paper's rule (sec. III-B: "discretizing each Voronoi region V_i into a 7×7
+    /// grid and summing contributions of the integrand over the grid"), read as: the
+    /// cell's bounding box is split into 7 × 7 equal rectangles, the integrand is sampled
+    /// at each rectangle's centre that lies in the cell, with the rectangle's area as
+    /// weight (a masked midpoint rule, first order at the cell boundary). If no centre
+    /// lies in the cell (a sliver), the cell's centroid is used with the cell's area as
+    /// weight, so that the mass stays positive. Kept to reproduce the paper, not as a
+    /// default.
+    PaperGrid,
+}
+
+impl Default for Rule {
+    /// The default: the degree-8 triangle rule (16 points per fan triangle), chosen from
+    /// the accuracy table in `docs/quadrature.md`. On a real 1000-robot partition under
+    /// the paper's density (σ = 0.18) it needs 62 evaluations per cell (the 7×7 grid:
+    /// 36) for a worst centroid error of 2.8e-11 of the cell size (grid: 3e-2).
+    ///
+    /// Cells comparable to σ need more: on a 10-robot partition degree 8 leaves 1.3e-5,
+    /// degree 15 1.8e-9, degree 20 8e-13. Choose `Rule::Triangle { degree: 20 }` for
+    /// the paper's 10-robot experiments, or [`Rule::Adaptive`] where a tolerance must be
+    /// guaranteed.
+    fn default() -> Self {
+        Rule::Triangle { degree: 8 }
+    }
+}
+
+impl Rule {
+    /// The triangle rule of `degree`, validated.
+    ///
+    /// # Errors
+    /// [`QuadratureError::UnknownDegree`] outside 1..=30.
+    pub fn triangle(degree: u32) -> Result<Self, QuadratureError> {
+        table(degree)?;
+        Ok(Rule::Triangle { degree })
+    }
+
+    /// The adaptive rule with a budget of a million evaluations, validated.
+    ///
+    /// # Errors
+    /// [`QuadratureError::InvalidTolerance`] unless `tolerance` is positive and finite.
+    pub fn adaptive(tolerance: f64) -> Result<Self, QuadratureError> {
+        if !(tolerance.is_finite() && tolerance > 0.0) {
+            return Err(QuadratureError::InvalidTolerance { tolerance });
+        }
+        Ok(Rule::Adaptive {
+            tolerance,
+            max_evaluations: 1_000_000,
+        })
+    }
+}
+
+fn table(degree: u32) -> Result<&'static TriangleRule, QuadratureError> {
+    xiao_gimbutas(degree).ok_or(QuadratureError::UnknownDegree {
+        degree,
+        max: XIAO_GIMBUTAS.last().map_or(0, |r| r.degree),
+    })
+}
+
+/// What an integration cost, and (adaptive rule) how accurate it is believed to be.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Report {
+    /// Integrand evaluations.
+    pub evaluations: usize,
+    /// The adaptive rule's final relative error estimate (max over components);
+    /// `None` for fixed rules.
+    pub error_estimate: Option<f64>,
+}
+
+/// Integrate a vector-valued integrand over a convex cell in one pass.
+///
+/// `out` receives `∫_cell f(q) dq` component by component (it is zeroed first). The
+/// integrand is called once per quadrature point as `f(q, w, out)` and must *add*
+/// `w · f(q)` to `out`: one evaluation of the density serves every component (mass,
+/// moments, cost, basis-function moments), and nothing is allocated per point.
+///
+/// # Errors
+/// [`QuadratureError::UnknownDegree`], [`QuadratureError::InvalidTolerance`],
+/// [`QuadratureError::ToleranceNotMet`], or [`QuadratureError::NonFinite`] when an
+/// integral is NaN or infinite.
+///
+/// # Example
+/// ```
+/// use ladybug_geometry::{ConvexPolygon, Point};
+/// use ladybug_quadrature::{Rule, integrate};
+/// let q = ConvexPolygon::unit_square();
+/// // Area and ∫ x² over the unit square in one pass.
+/// let mut out = [0.0; 2];
+/// integrate(q.view(), &Rule::triangle(2).unwrap(), &mut out, |p: Point, w, acc: &mut [f64]| {
+///     acc[0] += w;
+///     acc[1] += w * p.x * p.x;
+/// }).unwrap();
+/// assert!((out[0] - 1.0).abs() < 1e-15 && (out[1] - 1.0 / 3.0).abs() < 1e-15);
+/// ```
+pub fn integrate<F>(
+    cell: PolygonView<'_>,
+    rule: &Rule,
+    out: &mut [f64],
+    mut f: F,
+) -> Result<Report, QuadratureError>
+where
+    F: FnMut(Point, f64, &mut [f64]),
+{
+    out.fill(0.0);
+    let report = match *rule {
+        Rule::Triangle { degree } => {
+            let t = table(degree)?;
+            let v = cell.vertices();
+            for k in 1..v.len() - 1 {
+                triangle(t, v[0], v[k], v[k + 1], out, &mut f);
+            }
+            Report {
+                evaluations: t.points.len() * (v.len() - 2),
+                error_estimate: None,
+            }
+        }
+        Rule::Adaptive {
+            tolerance,
+            max_evaluations,
+        } => crate::adaptive::integrate(cell, tolerance, max_evaluations, out, &mut f)?,
+        Rule::PaperGrid => paper_grid(cell, out, &mut f),
+    };
+    if let Some((component, &value)) = out.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+        return Err(QuadratureError::NonFinite { component, value });
+    }
+    Ok(report)
+}
+
+/// One triangle `(a, b, c)` by a tabulated rule: `q = a + ξ (b − a) + η (c − a)`,
+/// weight `area × w_k`. Degenerate (zero-area) triangles contribute nothing.
+#[inline]
+pub(crate) fn triangle<F>(
+    t: &TriangleRule,
+    a: Point,
+    b: Point,
+    c: Point,
+    out: &mut [f64],
+    f: &mut F,
+) where
+    F: FnMut(Point, f64, &mut [f64]),
+{
+    let (e1, e2) = (b - a, c - a);
+    let area = 0.5 * (e1.x * e2.y - e1.y * e2.x);
+    for (&[xi, eta], &w) in t.points.iter().zip(t.weights) {
+        f(a + e1 * xi + e2 * eta, area * w, out);
+    }
+}
+
+fn paper_grid<F>(cell: PolygonView<'_>, out: &mut [f64], f: &mut F) -> Report
+where
+    F: FnMut(Point, f64, &mut [f64]),
+{
+    const N: usize = 7;
+    let v = cell.vertices();
+    let (mut lo, mut hi) = (v[0], v[0]);
+    for p in v {
+        lo = Point::new(lo.x.min(p.x), lo.y.min(p.y));
+        hi = Point::new(hi.x.max(p.x), hi.y.max(p.y));
+    }
+    let (dx, dy) = ((hi.x - lo.x) / N as f64, (hi.y - lo.y) / N as f64);
+    let inside = |q: Point| {
+        (0..v.len()).all(|k| {
+            let (a, b) = (v[k], v[(k + 1) % v.len()]);
+            let (e, d) = (b - a, q - a);
+            e.x * d.y - e.y * d.x >= 0.0
+        })
+    };
+    let mut evaluations = 0;
+    for i in 0..N {
+        for j in 0..N {
+            let q = lo + Vector::new((i as f64 + 0.5) * dx, (j as f64 + 0.5) * dy);
+            if inside(q) {
+                f(q, dx * dy, out);
+                evaluations += 1;
+            }
+        }
+    }
+    if evaluations == 0 {
+        f(cell.centroid(), cell.area(), out);
+        evaluations = 1;
+    }
+    Report {
+        evaluations,
+        error_estimate: None,
+    }
+}

@@ -1,0 +1,393 @@
+//! Property tests of the quadrature crate, against independent references: exact
+//! polygon moments (Green's theorem, `ladybug_quadrature::exact`, itself checked against
+//! closed forms below) and exact Gaussian integrals (`ladybug_testkit::gaussian_exact`,
+//! Owen's T and erf, no quadrature).
+
+use ladybug_geometry::{ConvexPolygon, Point, PolygonView, Vector, VoronoiPartition};
+use ladybug_quadrature::exact::{monomial_moment, polygon_moments};
+use ladybug_quadrature::{QuadratureError, Rule, coverage_moments, integrate};
+use ladybug_testkit::gaussian_exact;
+use ladybug_testkit::strategies::{config, convex_polygon, generators_in, point_in};
+use proptest::prelude::*;
+
+const SIGMA: f64 = 0.18;
+
+/// The paper's density (eq. 11), normalisation exactly as printed.
+fn paper_phi(q: Point) -> f64 {
+    let norm = 100.0 / (SIGMA * (2.0 * std::f64::consts::PI).sqrt());
+    paper_means()
+        .iter()
+        .map(|mu| norm * (-(q - mu).norm_squared() / (2.0 * SIGMA * SIGMA)).exp())
+        .sum()
+}
+
+fn paper_means() -> [Point; 2] {
+    [
+        Point::new(1.0 / 6.0, 1.0 / 6.0),
+        Point::new(5.0 / 6.0, 5.0 / 6.0),
+    ]
+}
+
+/// Exact mass, centroid and cost of the paper's density on a cell (the oracle).
+fn paper_exact(cell: PolygonView<'_>, p: Point) -> (f64, Point, f64) {
+    let norm = 100.0 / (SIGMA * (2.0 * std::f64::consts::PI).sqrt());
+    let (mut m, mut l, mut c) = (0.0, Vector::zeros(), 0.0);
+    for mu in paper_means() {
+        let g = gaussian_exact::moments(cell.vertices(), mu, SIGMA, p);
+        m += norm * g.mass;
+        l += norm * g.first;
+        c += norm * 0.5 * g.second_about_p;
+    }
+    (m, Point::from(l / m), c)
+}
+
+fn monomial_by_rule(cell: PolygonView<'_>, rule: &Rule, o: Point, a: i32, b: i32) -> f64 {
+    let mut out = [0.0];
+    integrate(cell, rule, &mut out, |q, w, acc: &mut [f64]| {
+        acc[0] += w * (q.x - o.x).powi(a) * (q.y - o.y).powi(b);
+    })
+    .unwrap();
+    out[0]
+}
+
+/// Monomials about the polygon's centroid `o` are bounded by `R^(a+b)` with R the largest
+/// vertex distance from `o`, so `∫|m| <= area · R^(a+b)`. Each rule sums ~N positive
+/// weights times values of that size, each with relative rounding ~1e-16, plus the
+/// affine map's rounding: 1e-13 of `area · R^(a+b)` bounds the error with margin (the
+/// measured worst is ~1e-15). Relative to the value itself would be wrong for odd
+/// monomials, whose integral about the centroid can be ~0.
+fn monomial_tolerance(cell: PolygonView<'_>, o: Point, a: i32, b: i32) -> f64 {
+    1e-13 * cell.area() * cell.max_distance_from(o).powi(a + b)
+}
+
+proptest! {
+    #![proptest_config(config(64, 0x7175_6164_7261_7475, "proptest-regressions/quadrature.txt"))]
+
+    /// Every triangle rule integrates every monomial up to its degree exactly on random
+    /// convex polygons (fan of random triangles), against Green's theorem.
+    #[test]
+    fn triangle_rules_are_exact_to_their_degree(q in convex_polygon()) {
+        let cell = q.view();
+        let o = cell.centroid();
+        for degree in 1..=30u32 {
+            let rule = Rule::triangle(degree).unwrap();
+            for a in 0..=degree as i32 {
+                for b in 0..=(degree as i32 - a) {
+                    let exact = monomial_moment(cell, o, a as u32, b as u32);
+                    let got = monomial_by_rule(cell, &rule, o, a, b);
+                    prop_assert!((got - exact).abs() <= monomial_tolerance(cell, o, a, b),
+                        "degree {} monomial x^{} y^{}: {} vs {}", degree, a, b, got, exact);
+                }
+            }
+        }
+    }
+
+    /// The fan's apex (which vertex the fan starts from) does not change the result
+    /// beyond rounding, for the paper's density and a high-degree rule.
+    #[test]
+    fn results_do_not_depend_on_the_fan_apex(q in convex_polygon(), shift in 1usize..12) {
+        let v = q.vertices();
+        let rotated: Vec<Point> = (0..v.len()).map(|k| v[(k + shift) % v.len()]).collect();
+        let r = ConvexPolygon::new(&rotated).unwrap();
+        let p = q.centroid();
+        let rule = Rule::triangle(25).unwrap();
+        let phi = |x: Point| paper_phi(x + Vector::new(0.5, 0.5));
+        let a = coverage_moments(q.view(), p, &rule, phi).unwrap();
+        let b = coverage_moments(r.view(), p, &rule, phi).unwrap();
+        // Different fans: both are exact to ~1e-13 here (degree 25 on cells of size 1 vs
+        // sigma 0.18 is not exact, so compare to the oracle instead of to each other).
+        let shifted: Vec<Point> = v.iter().map(|x| x + Vector::new(0.5, 0.5)).collect();
+        let qs = ConvexPolygon::new(&shifted).unwrap();
+        let (m, c, _) = paper_exact(qs.view(), p + Vector::new(0.5, 0.5));
+        let scale = q.scale();
+        for got in [a, b] {
+            // Degree 25 on a unit-size polygon and sigma = 0.18: the notes measure ~1e-10
+            // relative; 1e-8 is the bound for this test's larger polygons.
+            prop_assert!(((got.mass - m) / m).abs() < 1e-8, "{} vs {}", got.mass, m);
+            prop_assert!((got.centroid + Vector::new(0.5, 0.5) - c).norm() < 1e-8 * scale);
+        }
+        // And the two fans agree with each other at least as well as each with the truth.
+        prop_assert!(((a.mass - b.mass) / m).abs() < 2e-8);
+    }
+
+    /// Polynomial densities: quadrature of degree ≥ the density's degree + 2 (the cost
+    /// integrand ½|q−p|² φ adds 2) equals the exact moments.
+    #[test]
+    fn exact_moments_agree_with_quadrature_for_polynomial_densities(
+        q in convex_polygon(), c in proptest::collection::vec(-1.0f64..1.0, 6)
+    ) {
+        let cell = q.view();
+        let o = cell.centroid();
+        // phi = 3 + c0 x + c1 y + c2 x^2 + c3 xy + c4 y^2 about o; positive on the polygon
+        // (|x|,|y| <= 0.5 so the variable part is at most 5 × 0.5 < 3).
+        let phi = |x: Point| {
+            let d = x - o;
+            3.0 + c[0] * d.x + c[1] * d.y + c[2] * d.x * d.x + c[3] * d.x * d.y + c[4] * d.y * d.y
+        };
+        let m = coverage_moments(cell, o, &Rule::triangle(4).unwrap(), phi).unwrap();
+        let mm = |a, b| monomial_moment(cell, o, a, b);
+        let mass = 3.0 * mm(0, 0) + c[0] * mm(1, 0) + c[1] * mm(0, 1) + c[2] * mm(2, 0) + c[3] * mm(1, 1) + c[4] * mm(0, 2);
+        let lx = 3.0 * mm(1, 0) + c[0] * mm(2, 0) + c[1] * mm(1, 1) + c[2] * mm(3, 0) + c[3] * mm(2, 1) + c[4] * mm(1, 2);
+        let cost = 0.5 * (3.0 * (mm(2, 0) + mm(0, 2))
+            + c[0] * (mm(3, 0) + mm(1, 2)) + c[1] * (mm(2, 1) + mm(0, 3))
+            + c[2] * (mm(4, 0) + mm(2, 2)) + c[3] * (mm(3, 1) + mm(1, 3)) + c[4] * (mm(2, 2) + mm(0, 4)));
+        // Sums of O(10) exact terms of size <= 3 area: 1e-13 relative to 3·area.
+        let tol = 1e-13 * 3.0 * cell.area();
+        prop_assert!((m.mass - mass).abs() < tol);
+        prop_assert!(((m.centroid.x - o.x) * m.mass - lx).abs() < tol);
+        prop_assert!((m.cost - cost).abs() < tol);
+    }
+}
+
+#[test]
+fn exact_moments_match_closed_forms() {
+    // Rectangle [0, a] × [0, b]: ∫x^p y^q = a^(p+1) b^(q+1) / ((p+1)(q+1)).
+    let (a, b) = (2.0, 0.5);
+    let r = ConvexPolygon::rectangle(0.0, 0.0, a, b).unwrap();
+    for p in 0..6u32 {
+        for q in 0..6u32 {
+            let exact = a.powi(p as i32 + 1) * b.powi(q as i32 + 1) / f64::from((p + 1) * (q + 1));
+            let got = monomial_moment(r.view(), Point::origin(), p, q);
+            assert!(
+                (got - exact).abs() <= 1e-14 * exact,
+                "x^{p} y^{q}: {got} vs {exact}"
+            );
+        }
+    }
+    // Triangle (0,0), (1,0), (0,1): ∫x^p y^q = p! q! / (p+q+2)!.
+    let t = ConvexPolygon::new(&[
+        Point::new(0.0, 0.0),
+        Point::new(1.0, 0.0),
+        Point::new(0.0, 1.0),
+    ])
+    .unwrap();
+    let f = |n: u32| (1..=n).map(f64::from).product::<f64>();
+    for p in 0..8u32 {
+        for q in 0..8u32 {
+            let exact = f(p) * f(q) / f(p + q + 2);
+            let got = monomial_moment(t.view(), Point::origin(), p, q);
+            assert!(
+                (got - exact).abs() <= 1e-14 * exact,
+                "x^{p} y^{q}: {got} vs {exact}"
+            );
+        }
+    }
+    let m = polygon_moments(r.view(), Point::new(1.0, 0.25));
+    assert!((m.area - 1.0).abs() < 1e-15 && m.first.norm() < 1e-15);
+    assert!((m.second[0] - a * a * a * b / 12.0).abs() < 1e-15 && m.second[1].abs() < 1e-15);
+}
+
+/// Cells of a real partition: 10 and 200 robots drawn uniformly (seeded) in the unit square.
+fn partition_cells(n: usize, seed: u64) -> (Vec<Point>, VoronoiPartition) {
+    let q = ConvexPolygon::unit_square();
+    let mut s = seed;
+    let mut next = || {
+        s ^= s << 13;
+        s ^= s >> 7;
+        s ^= s << 17;
+        (s >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let g: Vec<Point> = (0..n)
+        .map(|_| point_in(&q, next(), next(), next()))
+        .collect();
+    let v = VoronoiPartition::new(&q, &g).unwrap();
+    (g, v)
+}
+
+#[test]
+fn adaptive_meets_its_tolerance_on_real_cells() {
+    for (n, seed) in [(10, 1), (10, 2), (200, 3)] {
+        let (g, v) = partition_cells(n, seed);
+        for tol in [1e-6, 1e-10] {
+            let rule = Rule::adaptive(tol).unwrap();
+            for i in 0..n {
+                let cell = v.cell(i);
+                let got = coverage_moments(cell, g[i], &rule, paper_phi).unwrap();
+                let (m, c, cost) = paper_exact(cell, g[i]);
+                let estimate = got.report.error_estimate.unwrap();
+                assert!(estimate <= tol);
+                // The mass and cost integrands are positive, so the rule's relative
+                // tolerance is a bound on their relative error; the estimate is the
+                // degree-10 error, pessimistic for the degree-15 value returned.
+                assert!(
+                    ((got.mass - m) / m).abs() <= tol,
+                    "n={n} cell {i}: mass rel err {:e} > {tol:e}",
+                    ((got.mass - m) / m).abs()
+                );
+                assert!(
+                    ((got.cost - cost) / cost).abs() <= tol,
+                    "cost rel err {:e}",
+                    ((got.cost - cost) / cost).abs()
+                );
+                // Centroid: |δC| <= (|δ∫(q−p)φ| + |C−p| |δM|)/M <= 2 tol · diam(cell).
+                let diam = 2.0 * cell.max_distance_from(g[i]);
+                assert!(
+                    (got.centroid - c).norm() <= 2.0 * tol * diam,
+                    "centroid err {:e}",
+                    (got.centroid - c).norm()
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn highest_degree_matches_the_exact_gaussian_oracle() {
+    // Degree 30 on 200-robot cells (size ~0.07 ≪ sigma): quadrature error far below
+    // rounding, so the two independent routes must agree to rounding.
+    let (g, v) = partition_cells(200, 9);
+    let rule = Rule::triangle(30).unwrap();
+    let rule25 = Rule::triangle(25).unwrap();
+    let mut cost_checked = 0;
+    for i in 0..g.len() {
+        let cell = v.cell(i);
+        let got = coverage_moments(cell, g[i], &rule, paper_phi).unwrap();
+        let (m, c, cost) = paper_exact(cell, g[i]);
+        let r = cell.max_distance_from(g[i]);
+        // Mass and centroid: both routes are accurate to ~1e-14; measured worst 1.6e-14
+        // (mass) and 9e-14 of the cell size (centroid).
+        assert!(
+            ((got.mass - m) / m).abs() < 1e-12,
+            "cell {i}: {} vs {m}",
+            got.mass
+        );
+        assert!((got.centroid - c).norm() < 1e-12 * r);
+        // Cost: the oracle forms ∫|q−p|²G as ∫|q−μ|²G + 2(μ−p)·∫(q−μ)G + |μ−p|²∫G, whose
+        // terms can be much larger than the result; κ below is exactly that ratio (the
+        // condition number of the oracle's formula; measured up to ~1.3e3 on these cells),
+        // so the oracle's relative accuracy is about ε κ with ε the accuracy of each term
+        // (~2e-14, cf. the mass agreement above). The comparison is made only where the
+        // oracle is well conditioned (κ <= 100); the cost is also checked exactly for
+        // polynomial densities and against the oracle on 10-robot cells (adaptive test),
+        // and below against degree 25. Quadrature integrates ½|q−p|²φ directly.
+        let mut terms = 0.0;
+        for mu in paper_means() {
+            let d = (mu - g[i]).norm();
+            let mass = gaussian_exact::mass(cell.vertices(), mu, SIGMA);
+            let first = gaussian_exact::first_moment(cell.vertices(), mu, SIGMA) - mu.coords * mass;
+            terms += gaussian_exact::second_moment_about(cell.vertices(), mu, SIGMA, mu)
+                + 2.0 * d * first.norm()
+                + d * d * mass;
+        }
+        let direct: f64 = paper_means()
+            .iter()
+            .map(|&mu| gaussian_exact::second_moment_about(cell.vertices(), mu, SIGMA, g[i]))
+            .sum();
+        let kappa = terms / direct;
+        cost_checked += usize::from(kappa <= 100.0);
+        assert!(
+            kappa > 100.0 || ((got.cost - cost) / cost).abs() < 2e-12,
+            "cell {i}: cost rel err {:e}, kappa {kappa:e}",
+            ((got.cost - cost) / cost).abs()
+        );
+        // Quadrature against itself at degree 25: a positive integrand, no cancellation.
+        let lower = coverage_moments(cell, g[i], &rule25, paper_phi).unwrap();
+        assert!(((got.cost - lower.cost) / got.cost).abs() < 1e-14);
+    }
+    // The conditional comparison is not vacuous (40 of the 200 cells measured).
+    assert!(
+        cost_checked >= g.len() / 10,
+        "only {cost_checked} cells well conditioned"
+    );
+}
+
+#[test]
+fn paper_grid_interpretation() {
+    // A rectangle: 49 midpoint samples; exact mass and centroid for linear densities.
+    let r = ConvexPolygon::rectangle(0.0, 0.0, 0.7, 0.35).unwrap();
+    let m = coverage_moments(r.view(), Point::origin(), &Rule::PaperGrid, |q| 1.0 + q.x).unwrap();
+    assert_eq!(m.report.evaluations, 49);
+    let exact_mass = 0.7 * 0.35 + 0.35 * 0.7 * 0.7 / 2.0;
+    assert!((m.mass - exact_mass).abs() < 1e-14);
+    // A triangle (0,0), (1,0), (0.3,1): only centres inside count. Centre (i, j) is
+    // ((2i+1)/14, (2j+1)/14); it is inside iff x + 0.7 y <= 1 and x >= 0.3 y, i.e. in
+    // integers 10(2i+1) + 7(2j+1) <= 140 and 10(2i+1) >= 3(2j+1) (no ties: parities differ).
+    let t = ConvexPolygon::new(&[
+        Point::new(0.0, 0.0),
+        Point::new(1.0, 0.0),
+        Point::new(0.3, 1.0),
+    ])
+    .unwrap();
+    let m = coverage_moments(t.view(), Point::origin(), &Rule::PaperGrid, |_| 1.0).unwrap();
+    let inside = (0..7i32)
+        .flat_map(|i| (0..7i32).map(move |j| (i, j)))
+        .filter(|&(i, j)| {
+            10 * (2 * i + 1) + 7 * (2 * j + 1) <= 140 && 10 * (2 * i + 1) >= 3 * (2 * j + 1)
+        })
+        .count();
+    assert_eq!(m.report.evaluations, inside);
+    // Each counted square has area 1/49: the mass is a masked sum, first-order wrong.
+    assert!((m.mass - inside as f64 / 49.0).abs() < 1e-15);
+    assert!((m.mass - 0.5).abs() > 1e-3);
+    // A sliver with no centre inside falls back to the centroid, keeping the mass positive.
+    let s = ConvexPolygon::new(&[
+        Point::new(0.0, 0.0),
+        Point::new(1.0, 0.0),
+        Point::new(1.0, 0.01),
+    ])
+    .unwrap();
+    let m = coverage_moments(s.view(), Point::origin(), &Rule::PaperGrid, |_| 2.0).unwrap();
+    assert!(m.mass > 0.0);
+}
+
+#[test]
+fn errors_are_typed() {
+    let q = ConvexPolygon::unit_square();
+    assert!(matches!(
+        Rule::triangle(0),
+        Err(QuadratureError::UnknownDegree { degree: 0, .. })
+    ));
+    assert!(matches!(
+        Rule::triangle(31),
+        Err(QuadratureError::UnknownDegree {
+            degree: 31,
+            max: 30
+        })
+    ));
+    assert!(matches!(
+        Rule::adaptive(0.0),
+        Err(QuadratureError::InvalidTolerance { .. })
+    ));
+    assert!(matches!(
+        Rule::adaptive(f64::NAN),
+        Err(QuadratureError::InvalidTolerance { .. })
+    ));
+    let zero = coverage_moments(q.view(), Point::origin(), &Rule::default(), |_| 0.0);
+    assert!(
+        matches!(zero, Err(QuadratureError::NonPositiveMass { .. })),
+        "{zero:?}"
+    );
+    let nan = coverage_moments(q.view(), Point::origin(), &Rule::default(), |_| f64::NAN);
+    assert!(
+        matches!(nan, Err(QuadratureError::NonFinite { .. })),
+        "{nan:?}"
+    );
+    let tiny_budget = Rule::Adaptive {
+        tolerance: 1e-14,
+        max_evaluations: 500,
+    };
+    let r = coverage_moments(q.view(), Point::origin(), &tiny_budget, paper_phi);
+    assert!(
+        matches!(r, Err(QuadratureError::ToleranceNotMet { .. })),
+        "{r:?}"
+    );
+}
+
+proptest! {
+    #![proptest_config(config(32, 0x7175_6164_0002, "proptest-regressions/quadrature-cells.txt"))]
+
+    /// On random real cells the default rule's mass and centroid agree with the oracle
+    /// to the accuracy documented in `docs/quadrature.md` for partitions of ≥ 30 robots
+    /// (cells ≲ 0.3 of the square): 1e-6 relative.
+    #[test]
+    fn default_rule_accuracy_on_random_cells(g in generators_in(ConvexPolygon::unit_square(), 30)) {
+        let q = ConvexPolygon::unit_square();
+        let v = match VoronoiPartition::new(&q, &g) { Ok(v) => v, Err(_) => return Err(TestCaseError::reject("coincident")) };
+        for i in 0..g.len() {
+            let got = coverage_moments(v.cell(i), g[i], &Rule::default(), paper_phi).unwrap();
+            let (m, c, _) = paper_exact(v.cell(i), g[i]);
+            prop_assert!(((got.mass - m) / m).abs() < 1e-6);
+            prop_assert!((got.centroid - c).norm() < 1e-6 * v.cell(i).max_distance_from(g[i]));
+        }
+    }
+}
