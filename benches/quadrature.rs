@@ -38,8 +38,8 @@ fn moments(c: &mut Criterion) {
             group.bench_with_input(BenchmarkId::new(*name, n), rule, |b, rule| {
                 b.iter(|| {
                     let mut acc = 0.0;
-                    for i in 0..n {
-                        acc += coverage_moments(v.cell(i), p[i], black_box(rule), paper_density)
+                    for (i, &pi) in p.iter().enumerate() {
+                        acc += coverage_moments(v.cell(i), pi, black_box(rule), paper_density)
                             .expect("valid")
                             .mass;
                     }

@@ -200,10 +200,10 @@ fn adaptive_meets_its_tolerance_on_real_cells() {
         let (g, v) = partition_cells(n, seed);
         for tol in [1e-6, 1e-10] {
             let rule = Rule::adaptive(tol).unwrap();
-            for i in 0..n {
+            for (i, &gi) in g.iter().enumerate() {
                 let cell = v.cell(i);
-                let got = coverage_moments(cell, g[i], &rule, paper_phi).unwrap();
-                let (m, c, cost) = paper_exact(cell, g[i]);
+                let got = coverage_moments(cell, gi, &rule, paper_phi).unwrap();
+                let (m, c, cost) = paper_exact(cell, gi);
                 let estimate = got.report.error_estimate.unwrap();
                 assert!(estimate <= tol);
                 // The mass and cost integrands are positive, so the rule's relative
@@ -220,7 +220,7 @@ fn adaptive_meets_its_tolerance_on_real_cells() {
                     ((got.cost - cost) / cost).abs()
                 );
                 // Centroid: |δC| <= (|δ∫(q−p)φ| + |C−p| |δM|)/M <= 2 tol · diam(cell).
-                let diam = 2.0 * cell.max_distance_from(g[i]);
+                let diam = 2.0 * cell.max_distance_from(gi);
                 assert!(
                     (got.centroid - c).norm() <= 2.0 * tol * diam,
                     "centroid err {:e}",
@@ -239,11 +239,11 @@ fn highest_degree_matches_the_exact_gaussian_oracle() {
     let rule = Rule::triangle(30).unwrap();
     let rule25 = Rule::triangle(25).unwrap();
     let mut cost_checked = 0;
-    for i in 0..g.len() {
+    for (i, &gi) in g.iter().enumerate() {
         let cell = v.cell(i);
-        let got = coverage_moments(cell, g[i], &rule, paper_phi).unwrap();
-        let (m, c, cost) = paper_exact(cell, g[i]);
-        let r = cell.max_distance_from(g[i]);
+        let got = coverage_moments(cell, gi, &rule, paper_phi).unwrap();
+        let (m, c, cost) = paper_exact(cell, gi);
+        let r = cell.max_distance_from(gi);
         // Mass and centroid: both routes are accurate to ~1e-14; measured worst 1.6e-14
         // (mass) and 9e-14 of the cell size (centroid).
         assert!(
@@ -262,7 +262,7 @@ fn highest_degree_matches_the_exact_gaussian_oracle() {
         // and below against degree 25. Quadrature integrates ½|q−p|²φ directly.
         let mut terms = 0.0;
         for mu in paper_means() {
-            let d = (mu - g[i]).norm();
+            let d = (mu - gi).norm();
             let mass = gaussian_exact::mass(cell.vertices(), mu, SIGMA);
             let first = gaussian_exact::first_moment(cell.vertices(), mu, SIGMA) - mu.coords * mass;
             terms += gaussian_exact::second_moment_about(cell.vertices(), mu, SIGMA, mu)
@@ -271,7 +271,7 @@ fn highest_degree_matches_the_exact_gaussian_oracle() {
         }
         let direct: f64 = paper_means()
             .iter()
-            .map(|&mu| gaussian_exact::second_moment_about(cell.vertices(), mu, SIGMA, g[i]))
+            .map(|&mu| gaussian_exact::second_moment_about(cell.vertices(), mu, SIGMA, gi))
             .sum();
         let kappa = terms / direct;
         cost_checked += usize::from(kappa <= 100.0);
@@ -281,7 +281,7 @@ fn highest_degree_matches_the_exact_gaussian_oracle() {
             ((got.cost - cost) / cost).abs()
         );
         // Quadrature against itself at degree 25: a positive integrand, no cancellation.
-        let lower = coverage_moments(cell, g[i], &rule25, paper_phi).unwrap();
+        let lower = coverage_moments(cell, gi, &rule25, paper_phi).unwrap();
         assert!(((got.cost - lower.cost) / got.cost).abs() < 1e-14);
     }
     // The conditional comparison is not vacuous (40 of the 200 cells measured).
@@ -383,11 +383,11 @@ proptest! {
     fn default_rule_accuracy_on_random_cells(g in generators_in(ConvexPolygon::unit_square(), 30)) {
         let q = ConvexPolygon::unit_square();
         let v = match VoronoiPartition::new(&q, &g) { Ok(v) => v, Err(_) => return Err(TestCaseError::reject("coincident")) };
-        for i in 0..g.len() {
-            let got = coverage_moments(v.cell(i), g[i], &Rule::default(), paper_phi).unwrap();
-            let (m, c, _) = paper_exact(v.cell(i), g[i]);
+        for (i, &gi) in g.iter().enumerate() {
+            let got = coverage_moments(v.cell(i), gi, &Rule::default(), paper_phi).unwrap();
+            let (m, c, _) = paper_exact(v.cell(i), gi);
             prop_assert!(((got.mass - m) / m).abs() < 1e-6);
-            prop_assert!((got.centroid - c).norm() < 1e-6 * v.cell(i).max_distance_from(g[i]));
+            prop_assert!((got.centroid - c).norm() < 1e-6 * v.cell(i).max_distance_from(gi));
         }
     }
 }

@@ -51,12 +51,12 @@ fn main() {
         println!("|---|---:|---:|---:|---:|");
         for (name, rule) in &rules {
             let (mut evals, mut errs, mut mass_err) = (0usize, Vec::with_capacity(n), 0.0f64);
-            for i in 0..n {
-                let m = coverage_moments(v.cell(i), p[i], rule, paper_density).expect("valid rule");
+            for (i, (&pi, &(mass, centroid))) in p.iter().zip(&exact).enumerate() {
+                let m = coverage_moments(v.cell(i), pi, rule, paper_density).expect("valid rule");
                 evals += m.report.evaluations;
-                let size = 2.0 * v.cell(i).max_distance_from(p[i]);
-                errs.push((m.centroid - exact[i].1).norm() / size);
-                mass_err = mass_err.max(((m.mass - exact[i].0) / exact[i].0).abs());
+                let size = 2.0 * v.cell(i).max_distance_from(pi);
+                errs.push((m.centroid - centroid).norm() / size);
+                mass_err = mass_err.max(((m.mass - mass) / mass).abs());
             }
             errs.sort_by(f64::total_cmp);
             println!(

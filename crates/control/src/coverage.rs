@@ -1,0 +1,80 @@
+//! Coverage quantities per robot (eq. 2–4) and the cost H(P) (eq. 1).
+
+use crate::{ControlError, SensoryFunction};
+use ladybug_geometry::{ConvexPolygon, Point, PolygonView, Vector, VoronoiPartition};
+use ladybug_quadrature::{QuadratureError, Rule, coverage_moments};
+
+/// The coverage quantities of one robot's cell.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CellCoverage {
+    /// `M_{V_i} = ∫_{V_i} φ` (eq. 2).
+    pub mass: f64,
+    /// `L_{V_i} = ∫_{V_i} q φ` (eq. 2).
+    pub moment: Vector,
+    /// `C_{V_i} = L_{V_i} / M_{V_i}` (eq. 3).
+    pub centroid: Point,
+    /// `e_i = C_{V_i} − p_i` (eq. 4).
+    pub error: Vector,
+    /// `∫_{V_i} ½ ‖q − p_i‖² φ`, the cell's term of H (eq. 1).
+    pub cost: f64,
+    /// Density evaluations spent.
+    pub evaluations: usize,
+}
+
+/// Robot i's coverage quantities from its own cell and position only.
+///
+/// # Errors
+/// [`QuadratureError`] when the integrals fail (e.g. zero mass).
+pub fn cell_coverage(
+    cell: PolygonView<'_>,
+    position: Point,
+    phi: &dyn SensoryFunction,
+    rule: &Rule,
+) -> Result<CellCoverage, QuadratureError> {
+    let m = coverage_moments(cell, position, rule, |q| phi.value(q))?;
+    Ok(CellCoverage {
+        mass: m.mass,
+        moment: m.moment,
+        centroid: m.centroid,
+        error: m.centroid - position,
+        cost: m.cost,
+        evaluations: m.report.evaluations,
+    })
+}
+
+/// Every robot's coverage quantities for a computed partition, into `out` (reused), and
+/// the cost `H(P) = Σ_i ∫_{V_i} ½ ‖q − p_i‖² φ(q) dq` (eq. 1).
+///
+/// # Errors
+/// [`ControlError::Quadrature`] naming the robot.
+pub fn network_coverage(
+    partition: &VoronoiPartition,
+    phi: &dyn SensoryFunction,
+    rule: &Rule,
+    out: &mut Vec<CellCoverage>,
+) -> Result<f64, ControlError> {
+    out.clear();
+    let mut cost = 0.0;
+    for (i, &p) in partition.generators().iter().enumerate() {
+        let c = cell_coverage(partition.cell(i), p, phi, rule)
+            .map_err(|source| ControlError::Quadrature { robot: i, source })?;
+        cost += c.cost;
+        out.push(c);
+    }
+    Ok(cost)
+}
+
+/// The coverage cost `H(P)` (eq. 1) of robots at `positions` in `region`.
+///
+/// # Errors
+/// [`ControlError::Geometry`] for an invalid configuration, [`ControlError::Quadrature`].
+pub fn coverage_cost(
+    region: &ConvexPolygon,
+    positions: &[Point],
+    phi: &dyn SensoryFunction,
+    rule: &Rule,
+) -> Result<f64, ControlError> {
+    let v = VoronoiPartition::new(region, positions)?;
+    let mut scratch = Vec::with_capacity(positions.len());
+    network_coverage(&v, phi, rule, &mut scratch)
+}

@@ -1,0 +1,380 @@
+//! Sensory functions `φ: Q → R+` (the paper's sec. II), behind one trait.
+
+use crate::ControlError;
+use crate::error::{non_negative, positive};
+use ladybug_geometry::{ConvexPolygon, Point};
+use std::f64::consts::PI;
+
+/// A sensory function `φ(q) > 0` on the region (the weighting of importance of points).
+pub trait SensoryFunction: Send + Sync {
+    /// `φ(q)`.
+    fn value(&self, q: Point) -> f64;
+
+    /// A lower bound of `φ` over the polygon and where it was found, used to check strict
+    /// positivity on Q. The default samples the vertices and the centroid, which is a
+    /// valid bound only for functions that attain their minimum there; implementations
+    /// override it with a rigorous bound.
+    fn lower_bound_on(&self, q: &ConvexPolygon) -> (f64, Point) {
+        let mut best = (f64::INFINITY, q.centroid());
+        for &v in q.vertices().iter().chain(std::iter::once(&q.centroid())) {
+            let x = self.value(v);
+            if x.is_nan() || x < best.0 {
+                best = (x, v);
+            }
+        }
+        best
+    }
+
+    /// `Ok` if `φ` is strictly positive (and finite) on `q`.
+    ///
+    /// # Errors
+    /// [`ControlError::NotPositive`] with the point and the bound.
+    fn check_positive_on(&self, q: &ConvexPolygon) -> Result<(), ControlError> {
+        let (bound, at) = self.lower_bound_on(q);
+        if bound.is_finite() && bound > 0.0 {
+            Ok(())
+        } else {
+            Err(ControlError::NotPositive {
+                x: at.x,
+                y: at.y,
+                bound,
+            })
+        }
+    }
+}
+
+/// One Gaussian term `w / (σ √(2π)) exp(−‖q − μ‖² / (2σ²))`, with the paper's (1-D)
+/// normalisation exactly as printed in eq. 11 and eq. 35.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Gaussian {
+    /// Centre μ.
+    pub mean: Point,
+    /// Width σ > 0.
+    pub sigma: f64,
+    /// Weight w ≥ 0.
+    pub weight: f64,
+}
+
+impl Gaussian {
+    /// `exp(−‖q − μ‖² / (2σ²)) / (σ √(2π))`, without the weight.
+    #[inline]
+    pub fn basis(&self, q: Point) -> f64 {
+        let d2 = (q - self.mean).norm_squared();
+        (-d2 / (2.0 * self.sigma * self.sigma)).exp() / (self.sigma * (2.0 * PI).sqrt())
+    }
+
+    fn validate(&self, index: usize) -> Result<(), ControlError> {
+        let _ = index;
+        if !(self.mean.x.is_finite() && self.mean.y.is_finite()) {
+            return Err(ControlError::InvalidParameter {
+                name: "gaussian mean",
+                requirement: "finite",
+                value: if self.mean.x.is_finite() {
+                    self.mean.y
+                } else {
+                    self.mean.x
+                },
+            });
+        }
+        positive("gaussian sigma", self.sigma)?;
+        non_negative("gaussian weight", self.weight)?;
+        Ok(())
+    }
+
+    /// The smallest value of the (unweighted) basis over a convex polygon: a Gaussian
+    /// decreases with distance from μ, and the farthest point of a convex polygon from any
+    /// point is a vertex.
+    fn min_on(&self, q: &ConvexPolygon) -> (f64, Point) {
+        let far = q
+            .vertices()
+            .iter()
+            .copied()
+            .max_by(|a, b| {
+                (a - self.mean)
+                    .norm_squared()
+                    .total_cmp(&(b - self.mean).norm_squared())
+            })
+            .expect("a polygon has vertices");
+        (self.basis(far), far)
+    }
+}
+
+/// The paper's sensory function (eq. 11) with an optional constant offset:
+/// `φ(q) = c + Σ_j w_j / (σ_j √(2π)) exp(−‖q − μ_j‖² / (2σ_j²))`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GaussianMixture {
+    offset: f64,
+    gaussians: Vec<Gaussian>,
+}
+
+impl GaussianMixture {
+    /// A validated mixture: `offset ≥ 0`, every `σ > 0`, every weight `≥ 0`, all finite.
+    /// (Strict positivity on a region is checked by [`SensoryFunction::check_positive_on`].)
+    ///
+    /// # Errors
+    /// [`ControlError::InvalidParameter`] naming the parameter.
+    pub fn new(offset: f64, gaussians: Vec<Gaussian>) -> Result<Self, ControlError> {
+        non_negative("density offset", offset)?;
+        for (i, g) in gaussians.iter().enumerate() {
+            g.validate(i)?;
+        }
+        Ok(Self { offset, gaussians })
+    }
+
+    /// The paper's two-Gaussian density of sec. III-B: weights 100, σ = 0.18, centres
+    /// (1/6, 1/6) and (5/6, 5/6), no offset.
+    pub fn paper() -> Self {
+        let g = |x: f64| Gaussian {
+            mean: Point::new(x, x),
+            sigma: 0.18,
+            weight: 100.0,
+        };
+        Self::new(0.0, vec![g(1.0 / 6.0), g(5.0 / 6.0)]).expect("the paper's parameters are valid")
+    }
+
+    /// The constant offset c.
+    pub fn offset(&self) -> f64 {
+        self.offset
+    }
+
+    /// The Gaussian terms.
+    pub fn gaussians(&self) -> &[Gaussian] {
+        &self.gaussians
+    }
+}
+
+impl SensoryFunction for GaussianMixture {
+    #[inline]
+    fn value(&self, q: Point) -> f64 {
+        self.offset
+            + self
+                .gaussians
+                .iter()
+                .map(|g| g.weight * g.basis(q))
+                .sum::<f64>()
+    }
+
+    /// Rigorous: `φ ≥ c + max_j w_j min_Q G_j`, each minimum at a vertex.
+    fn lower_bound_on(&self, q: &ConvexPolygon) -> (f64, Point) {
+        let mut best = (0.0, q.centroid());
+        for g in &self.gaussians {
+            let (m, at) = g.min_on(q);
+            if g.weight * m > best.0 {
+                best = (g.weight * m, at);
+            }
+        }
+        (self.offset + best.0, best.1)
+    }
+}
+
+/// The basis-function vector `K(q)` of the matching condition `φ(q) = K(q)ᵀ a` (eq. 12):
+/// an optional constant `1` followed by Gaussians `1/(σ_j √(2π)) exp(−‖q − μ_j‖²/(2σ_j²))`
+/// (eq. 35). `m` = number of components.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BasisNetwork {
+    constant: bool,
+    gaussians: Vec<Gaussian>,
+}
+
+impl BasisNetwork {
+    /// Basis functions at the given centres with the given widths (weights are ignored).
+    ///
+    /// # Errors
+    /// [`ControlError::InvalidParameter`] for a non-finite centre or a non-positive σ;
+    /// a network with no component at all is rejected too.
+    pub fn new(constant: bool, centres: &[(Point, f64)]) -> Result<Self, ControlError> {
+        let gaussians: Vec<Gaussian> = centres
+            .iter()
+            .map(|&(mean, sigma)| Gaussian {
+                mean,
+                sigma,
+                weight: 1.0,
+            })
+            .collect();
+        for (i, g) in gaussians.iter().enumerate() {
+            g.validate(i)?;
+        }
+        if gaussians.is_empty() && !constant {
+            return Err(ControlError::InvalidParameter {
+                name: "basis size m",
+                requirement: "at least 1",
+                value: 0.0,
+            });
+        }
+        Ok(Self {
+            constant,
+            gaussians,
+        })
+    }
+
+    /// Gaussians of width `sigma` centred in the cells of an `nx × ny` grid over the
+    /// region's bounding box (the paper's sec. IV-B: a 3 × 3 grid over the unit square,
+    /// σ = 0.18, with the constant term: m = 10).
+    ///
+    /// # Errors
+    /// As [`BasisNetwork::new`]; `nx` or `ny` zero is rejected.
+    pub fn grid(
+        region: &ConvexPolygon,
+        nx: usize,
+        ny: usize,
+        sigma: f64,
+        constant: bool,
+    ) -> Result<Self, ControlError> {
+        if nx == 0 || ny == 0 {
+            return Err(ControlError::InvalidParameter {
+                name: "basis grid size",
+                requirement: "at least 1 × 1",
+                value: (nx.min(ny)) as f64,
+            });
+        }
+        let (lo, hi) = region.bounding_box();
+        let (dx, dy) = ((hi.x - lo.x) / nx as f64, (hi.y - lo.y) / ny as f64);
+        let mut centres = Vec::with_capacity(nx * ny);
+        // Row-major from the lower left: the paper's a = [a_min, 100, a_min, ..., 100]
+        // puts weight on the lower-left and upper-right Gaussians.
+        for j in 0..ny {
+            for i in 0..nx {
+                centres.push((
+                    Point::new(lo.x + (i as f64 + 0.5) * dx, lo.y + (j as f64 + 0.5) * dy),
+                    sigma,
+                ));
+            }
+        }
+        Self::new(constant, &centres)
+    }
+
+    /// The paper's network (sec. IV-B): constant term plus a 3 × 3 grid of σ = 0.18
+    /// Gaussians over the unit square, m = 10.
+    pub fn paper() -> Self {
+        Self::grid(&ConvexPolygon::unit_square(), 3, 3, 0.18, true)
+            .expect("the paper's network is valid")
+    }
+
+    /// m, the number of basis functions.
+    pub fn len(&self) -> usize {
+        usize::from(self.constant) + self.gaussians.len()
+    }
+
+    /// Whether there are no basis functions (never, for a validated network).
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Whether the first component is the constant 1.
+    pub fn has_constant(&self) -> bool {
+        self.constant
+    }
+
+    /// The Gaussian components.
+    pub fn gaussians(&self) -> &[Gaussian] {
+        &self.gaussians
+    }
+
+    /// Write `K(q)` into `out` (length m). Allocation-free.
+    ///
+    /// # Panics
+    /// If `out.len() != self.len()`.
+    #[inline]
+    pub fn fill(&self, q: Point, out: &mut [f64]) {
+        assert_eq!(out.len(), self.len(), "basis vector length");
+        let off = usize::from(self.constant);
+        if self.constant {
+            out[0] = 1.0;
+        }
+        for (o, g) in out[off..].iter_mut().zip(&self.gaussians) {
+            *o = g.basis(q);
+        }
+    }
+
+    /// `K(q)ᵀ a`.
+    ///
+    /// # Panics
+    /// If `a.len() != self.len()`.
+    #[inline]
+    pub fn value(&self, q: Point, a: &[f64]) -> f64 {
+        assert_eq!(a.len(), self.len(), "parameter vector length");
+        let off = usize::from(self.constant);
+        let c = if self.constant { a[0] } else { 0.0 };
+        c + self
+            .gaussians
+            .iter()
+            .zip(&a[off..])
+            .map(|(g, ai)| ai * g.basis(q))
+            .sum::<f64>()
+    }
+
+    /// The sensory function `φ = K(q)ᵀ a` for true parameters `a` with every
+    /// `a(j) ≥ a_min > 0` (eq. 12–13).
+    ///
+    /// # Errors
+    /// [`ControlError::LengthMismatch`] or [`ControlError::InvalidParameter`] when a
+    /// parameter is below `a_min` or `a_min` is not positive.
+    pub fn with_parameters(&self, a: Vec<f64>, a_min: f64) -> Result<BasisDensity, ControlError> {
+        positive("a_min", a_min)?;
+        if a.len() != self.len() {
+            return Err(ControlError::LengthMismatch {
+                name: "true parameters a",
+                got: a.len(),
+                robots: self.len(),
+            });
+        }
+        for &ai in &a {
+            if !(ai.is_finite() && ai >= a_min) {
+                return Err(ControlError::InvalidParameter {
+                    name: "true parameter a(j)",
+                    requirement: "finite and at least a_min (eq. 13)",
+                    value: ai,
+                });
+            }
+        }
+        Ok(BasisDensity {
+            network: self.clone(),
+            a,
+        })
+    }
+}
+
+/// `φ(q) = K(q)ᵀ a` with known parameters: a sensory function satisfying the matching
+/// conditions (eq. 12–13).
+#[derive(Debug, Clone, PartialEq)]
+pub struct BasisDensity {
+    network: BasisNetwork,
+    a: Vec<f64>,
+}
+
+impl BasisDensity {
+    /// The basis network K.
+    pub fn network(&self) -> &BasisNetwork {
+        &self.network
+    }
+
+    /// The true parameters a.
+    pub fn parameters(&self) -> &[f64] {
+        &self.a
+    }
+}
+
+impl SensoryFunction for BasisDensity {
+    #[inline]
+    fn value(&self, q: Point) -> f64 {
+        self.network.value(q, &self.a)
+    }
+
+    /// Rigorous: every term is non-negative, so `φ ≥ a_1` (constant) `+ max_j a_j min_Q G_j`.
+    fn lower_bound_on(&self, q: &ConvexPolygon) -> (f64, Point) {
+        let off = usize::from(self.network.constant);
+        let c = if self.network.constant {
+            self.a[0]
+        } else {
+            0.0
+        };
+        let mut best = (0.0, q.centroid());
+        for (g, &aj) in self.network.gaussians.iter().zip(&self.a[off..]) {
+            let (m, at) = g.min_on(q);
+            if aj * m > best.0 {
+                best = (aj * m, at);
+            }
+        }
+        (c + best.0, best.1)
+    }
+}

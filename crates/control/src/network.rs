@@ -1,0 +1,306 @@
+//! The non-adaptive network: robots with integrator dynamics `ṗ_i = u_i` (eq. 6) under the
+//! ladybug law (eq. 7, 10), as a [`Dynamics`] for the shared integrators.
+
+use crate::coverage::{CellCoverage, cell_coverage};
+use crate::integrator::{Dynamics, Integrator, Stepper};
+use crate::law::{GainMatrix, LadybugLaw, effective_exploration_gain};
+use crate::{ControlError, SensoryFunction};
+use ladybug_geometry::{ConvexPolygon, Point, PolygonView, Vector, VoronoiPartition};
+use ladybug_quadrature::{QuadratureError, Rule};
+
+/// What one robot knows when it computes its control: its own state and its own cell.
+/// (The non-adaptive law needs nothing from its neighbours beyond the cell they shape.)
+#[derive(Debug, Clone, Copy)]
+pub struct RobotInput<'a> {
+    /// `p_i`.
+    pub position: Point,
+    /// `f_i` as drawn at initialisation.
+    pub exploration_gain: f64,
+    /// `V_i`.
+    pub cell: PolygonView<'a>,
+}
+
+/// One robot's control for this step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RobotUpdate {
+    /// `u_i = K e_i` with the effective `f_i`.
+    pub velocity: Vector,
+    /// The exploration gain used (0 under the boundary rule).
+    pub effective_gain: f64,
+    /// The cell's coverage quantities.
+    pub coverage: CellCoverage,
+}
+
+/// Robot i's control `u_i = K e_i` (eq. 7) with the boundary rule (eq. 10, and its
+/// discrete form when `dt` is given; see [`effective_exploration_gain`]).
+///
+/// # Errors
+/// [`QuadratureError`] when the cell integrals fail.
+pub fn robot_control(
+    region: &ConvexPolygon,
+    k: f64,
+    robot: RobotInput<'_>,
+    phi: &dyn SensoryFunction,
+    rule: &Rule,
+    dt: Option<f64>,
+) -> Result<RobotUpdate, QuadratureError> {
+    let coverage = cell_coverage(robot.cell, robot.position, phi, rule)?;
+    let gain = GainMatrix {
+        k,
+        f: robot.exploration_gain,
+    };
+    let f = effective_exploration_gain(region, robot.position, coverage.error, gain, dt);
+    Ok(RobotUpdate {
+        velocity: GainMatrix { k, f }.apply(coverage.error),
+        effective_gain: f,
+        coverage,
+    })
+}
+
+/// The network as a system `ṗ = u(p)` on the flat state `[x_0, y_0, x_1, y_1, ...]`.
+///
+/// Stage positions of a multi-stage method that fall outside Q (RK4 near the boundary)
+/// are evaluated at their projection onto Q (the vector field extended continuously
+/// outside Q), and a completed step that leaves a robot outside Q projects it back;
+/// [`CoverageNetwork::projections`] counts how often. With explicit Euler and `dt k ≤ 1`
+/// the boundary rule makes this never happen.
+pub struct CoverageNetwork<S: SensoryFunction> {
+    region: ConvexPolygon,
+    phi: S,
+    rule: Rule,
+    law: LadybugLaw,
+    dt: Option<f64>,
+    partition: VoronoiPartition,
+    positions: Vec<Point>,
+    updates: Vec<RobotUpdate>,
+    projections: usize,
+}
+
+impl<S: SensoryFunction> CoverageNetwork<S> {
+    /// The network for `law.exploration_gains().len()` robots.
+    pub fn new(region: ConvexPolygon, phi: S, rule: Rule, law: LadybugLaw) -> Self {
+        Self {
+            region,
+            phi,
+            rule,
+            law,
+            dt: None,
+            partition: VoronoiPartition::default(),
+            positions: Vec::new(),
+            updates: Vec::new(),
+            projections: 0,
+        }
+    }
+
+    /// The step the discrete boundary rule plans for (`None`: the continuous rule only).
+    pub fn set_step(&mut self, dt: Option<f64>) {
+        self.dt = dt;
+    }
+
+    /// The region Q.
+    pub fn region(&self) -> &ConvexPolygon {
+        &self.region
+    }
+
+    /// The sensory function φ.
+    pub fn phi(&self) -> &S {
+        &self.phi
+    }
+
+    /// The quadrature rule of the cell integrals.
+    pub fn rule(&self) -> &Rule {
+        &self.rule
+    }
+
+    /// The law.
+    pub fn law(&self) -> &LadybugLaw {
+        &self.law
+    }
+
+    /// How many times a robot had to be projected back onto Q (see the type's doc).
+    pub fn projections(&self) -> usize {
+        self.projections
+    }
+
+    /// The partition and per-robot updates of the last evaluation.
+    pub fn last_evaluation(&self) -> (&VoronoiPartition, &[RobotUpdate]) {
+        (&self.partition, &self.updates)
+    }
+
+    /// Evaluate every robot's control at `positions` (partition, integrals, law).
+    ///
+    /// # Errors
+    /// [`ControlError::Geometry`] or [`ControlError::Quadrature`].
+    pub fn evaluate(&mut self, positions: &[Point]) -> Result<(), ControlError> {
+        self.partition.recompute(&self.region, positions)?;
+        self.updates.clear();
+        let k = self.law.k();
+        for (i, (&p, &f)) in positions
+            .iter()
+            .zip(self.law.exploration_gains())
+            .enumerate()
+        {
+            let input = RobotInput {
+                position: p,
+                exploration_gain: f,
+                cell: self.partition.cell(i),
+            };
+            let u = robot_control(&self.region, k, input, &self.phi, &self.rule, self.dt)
+                .map_err(|source| ControlError::Quadrature { robot: i, source })?;
+            self.updates.push(u);
+        }
+        Ok(())
+    }
+}
+
+impl<S: SensoryFunction> Dynamics for CoverageNetwork<S> {
+    fn dim(&self) -> usize {
+        2 * self.law.exploration_gains().len()
+    }
+
+    fn derivative(&mut self, _t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), ControlError> {
+        let mut positions = std::mem::take(&mut self.positions);
+        positions.clear();
+        for c in x.chunks_exact(2) {
+            let p = Point::new(c[0], c[1]);
+            positions.push(if self.region.contains(p) {
+                p
+            } else {
+                self.region.closest_point(p)
+            });
+        }
+        let result = self.evaluate(&positions);
+        self.positions = positions;
+        result?;
+        for (d, u) in dx.chunks_exact_mut(2).zip(&self.updates) {
+            d[0] = u.velocity.x;
+            d[1] = u.velocity.y;
+        }
+        Ok(())
+    }
+
+    fn after_step(&mut self, x: &mut [f64]) {
+        for c in x.chunks_exact_mut(2) {
+            let p = Point::new(c[0], c[1]);
+            if !self.region.contains(p) {
+                let q = self.region.closest_point(p);
+                c[0] = q.x;
+                c[1] = q.y;
+                self.projections += 1;
+            }
+        }
+    }
+}
+
+/// A validated non-adaptive run: the network, its stepper and its state.
+pub struct NonAdaptiveSimulation<S: SensoryFunction> {
+    network: CoverageNetwork<S>,
+    stepper: Stepper,
+    state: Vec<f64>,
+    time: f64,
+    dt: f64,
+}
+
+/// The network's state at one instant, for metrics.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Snapshot {
+    /// `H(P)` (eq. 1).
+    pub cost: f64,
+    /// Mean of `‖e_i‖` over the robots.
+    pub mean_error: f64,
+    /// `−Σ_i M_i k ‖e_i‖²`, the rate `dH/dt` predicted by eq. 9 (the exploration term
+    /// contributing nothing).
+    pub cost_rate: f64,
+}
+
+impl<S: SensoryFunction> NonAdaptiveSimulation<S> {
+    /// Validate and set up a run.
+    ///
+    /// # Errors
+    /// [`ControlError::LengthMismatch`] (positions vs gains), [`ControlError::NotPositive`]
+    /// (φ on Q), [`ControlError::StepTooLarge`] (unless `allow_unstable`),
+    /// [`ControlError::Geometry`] (no robots, a robot outside Q, coincident robots, NaN).
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        region: ConvexPolygon,
+        positions: &[Point],
+        phi: S,
+        rule: Rule,
+        law: LadybugLaw,
+        integrator: Integrator,
+        dt: f64,
+        allow_unstable: bool,
+    ) -> Result<Self, ControlError> {
+        if law.exploration_gains().len() != positions.len() {
+            return Err(ControlError::LengthMismatch {
+                name: "exploration gains",
+                got: law.exploration_gains().len(),
+                robots: positions.len(),
+            });
+        }
+        phi.check_positive_on(&region)?;
+        integrator.check_step(dt, law.k(), law.max_exploration(), allow_unstable)?;
+        let mut network = CoverageNetwork::new(region, phi, rule, law);
+        network.set_step(Some(dt));
+        network.evaluate(positions)?;
+        let state = positions.iter().flat_map(|p| [p.x, p.y]).collect();
+        Ok(Self {
+            network,
+            stepper: Stepper::new(integrator),
+            state,
+            time: 0.0,
+            dt,
+        })
+    }
+
+    /// One step of `dt`.
+    ///
+    /// # Errors
+    /// As [`CoverageNetwork::evaluate`]; the state is unchanged on error.
+    pub fn step(&mut self) -> Result<(), ControlError> {
+        let mut x = self.state.clone();
+        self.stepper
+            .step(&mut self.network, self.time, self.dt, &mut x)?;
+        self.state = x;
+        self.time += self.dt;
+        Ok(())
+    }
+
+    /// Current time.
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// Current positions.
+    pub fn positions(&self) -> Vec<Point> {
+        self.state
+            .chunks_exact(2)
+            .map(|c| Point::new(c[0], c[1]))
+            .collect()
+    }
+
+    /// The network (region, density, law, projection count).
+    pub fn network(&self) -> &CoverageNetwork<S> {
+        &self.network
+    }
+
+    /// Cost, mean error and predicted cost rate at the current positions.
+    ///
+    /// # Errors
+    /// As [`CoverageNetwork::evaluate`].
+    pub fn snapshot(&mut self) -> Result<Snapshot, ControlError> {
+        let p = self.positions();
+        self.network.evaluate(&p)?;
+        let k = self.network.law().k();
+        let (_, updates) = self.network.last_evaluation();
+        let n = updates.len() as f64;
+        Ok(Snapshot {
+            cost: updates.iter().map(|u| u.coverage.cost).sum(),
+            mean_error: updates.iter().map(|u| u.coverage.error.norm()).sum::<f64>() / n,
+            cost_rate: -updates
+                .iter()
+                .map(|u| u.coverage.mass * k * u.coverage.error.norm_squared())
+                .sum::<f64>(),
+        })
+    }
+}

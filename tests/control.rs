@@ -1,0 +1,393 @@
+//! Property tests of the non-adaptive ladybug controller (paper sec. III): the exploration
+//! term is orthogonal and invisible to dH/dt, the gradient formula (eq. 5), Lyapunov
+//! monotonicity (Theorem 1), invariance of Q (eq. 10), and convergence.
+
+use ladybug_control::{
+    BasisNetwork, ControlError, GainMatrix, Gaussian, GaussianMixture, Integrator, LadybugLaw,
+    NonAdaptiveSimulation, SensoryFunction, coverage_cost, exploration_gains, network_coverage,
+    perpendicular,
+};
+use ladybug_geometry::{ConvexPolygon, Point, Vector, VoronoiPartition};
+use ladybug_quadrature::Rule;
+use ladybug_testkit::strategies::{config, point_in, region_and_generators};
+use proptest::prelude::*;
+
+/// A quadratic density `φ(q) = 1 + c ‖q − m‖²`, c ≥ 0: strictly positive, and integrated
+/// *exactly* (to rounding) by any rule of degree ≥ 4 (the cost integrand ½‖q−p‖²φ has
+/// degree 4). Finite differences of H then see no quadrature error at all.
+#[derive(Debug, Clone, Copy)]
+struct Quadratic {
+    m: Point,
+    c: f64,
+}
+
+impl SensoryFunction for Quadratic {
+    fn value(&self, q: Point) -> f64 {
+        1.0 + self.c * (q - self.m).norm_squared()
+    }
+}
+
+const EXACT: Rule = Rule::Triangle { degree: 6 };
+
+fn cost(q: &ConvexPolygon, p: &[Point], phi: &dyn SensoryFunction) -> Option<f64> {
+    coverage_cost(q, p, phi, &EXACT).ok()
+}
+
+fn ulp_tol(x: f64) -> f64 {
+    // A few roundings of a product of magnitude x.
+    8.0 * f64::EPSILON * x
+}
+
+proptest! {
+    #![proptest_config(config(256, 0x6c61_6479_0004, "proptest-regressions/control.txt"))]
+
+    /// `e · (f e^⊥) = 0` and `eᵀ K e = k ‖e‖²`, to rounding (Fig. 2, eq. 9).
+    #[test]
+    fn exploration_term_is_orthogonal(ex in -10.0f64..10.0, ey in -10.0f64..10.0, k in 0.01f64..10.0, f in -100.0f64..100.0) {
+        let e = Vector::new(ex, ey);
+        let ep = perpendicular(e);
+        prop_assert!((ep.norm() - e.norm()).abs() <= ulp_tol(e.norm()));
+        prop_assert!(e.dot(&(ep * f)).abs() <= ulp_tol(f.abs() * e.norm_squared()));
+        let ke = GainMatrix { k, f }.apply(e);
+        prop_assert!((e.dot(&ke) - k * e.norm_squared()).abs() <= ulp_tol((k + f.abs()) * e.norm_squared()));
+        // K e = k e + f e^⊥.
+        prop_assert!((ke - (e * k + ep * f)).norm() <= ulp_tol((k + f.abs()) * e.norm()));
+    }
+}
+
+proptest! {
+    #![proptest_config(config(48, 0x6c61_6479_0005, "proptest-regressions/control-fd.txt"))]
+
+    /// `∂H/∂p_i = −M_i e_i` (eq. 5), against central finite differences of H.
+    #[test]
+    fn gradient_matches_finite_differences((q, g) in region_and_generators(8), mu in (0.0f64..1.0, 0.0f64..1.0, 0.0f64..1.0), c in 0.0f64..5.0) {
+        let phi = Quadratic { m: point_in(&q, mu.0, mu.1, mu.2), c };
+        let Ok(v) = VoronoiPartition::new(&q, &g) else { return Err(TestCaseError::reject("coincident")) };
+        let mut cells = Vec::new();
+        network_coverage(&v, &phi, &EXACT, &mut cells).unwrap();
+        let h = 1e-6 * q.scale();
+        for i in 0..g.len() {
+            for axis in 0..2 {
+                let mut plus = g.clone();
+                let mut minus = g.clone();
+                plus[i][axis] += h;
+                minus[i][axis] -= h;
+                let (Some(hp), Some(hm)) = (cost(&q, &plus, &phi), cost(&q, &minus, &phi)) else {
+                    return Err(TestCaseError::reject("perturbed robot left Q"));
+                };
+                let fd = (hp - hm) / (2.0 * h);
+                let exact = -cells[i].mass * cells[i].error[axis];
+                // Central difference: truncation h² H''' / 6 with H''' ~ M_total / L (H is
+                // piecewise smooth in p; cells change smoothly) ≈ 1e-12 M L, and rounding
+                // ε_mach H / h ≈ 1e-16 M L² / 1e-6 L = 1e-10 M L. 1e-8 M L bounds both.
+                let m_total: f64 = cells.iter().map(|c| c.mass).sum();
+                prop_assert!((fd - exact).abs() <= 1e-8 * m_total * q.scale(),
+                    "robot {} axis {}: fd {} vs -M e {}", i, axis, fd, exact);
+            }
+        }
+    }
+
+    /// `dH/dt` along the ladybug velocity field equals `−Σ M_i k ‖e_i‖²` for any f: the
+    /// exploration term contributes nothing (eq. 9).
+    #[test]
+    fn exploration_does_not_change_cost_rate(
+        (q, g) in region_and_generators(8), mu in (0.0f64..1.0, 0.0f64..1.0, 0.0f64..1.0),
+        c in 0.0f64..5.0, k in 0.2f64..3.0, f in 0.0f64..50.0, seed in any::<u64>()
+    ) {
+        let phi = Quadratic { m: point_in(&q, mu.0, mu.1, mu.2), c };
+        let Ok(v) = VoronoiPartition::new(&q, &g) else { return Err(TestCaseError::reject("coincident")) };
+        let mut cells = Vec::new();
+        network_coverage(&v, &phi, &EXACT, &mut cells).unwrap();
+        let signs = exploration_gains(g.len(), f, seed).unwrap();
+        let u: Vec<Vector> = cells.iter().zip(&signs).map(|(cc, &fi)| GainMatrix { k, f: fi }.apply(cc.error)).collect();
+        let umax = u.iter().map(|x| x.norm()).fold(0.0, f64::max);
+        prop_assume!(umax > 0.0);
+        let h = 1e-6 * q.scale() / umax;
+        let along = |s: f64| -> Option<f64> {
+            let p: Vec<Point> = g.iter().zip(&u).map(|(p, ui)| p + ui * s).collect();
+            cost(&q, &p, &phi)
+        };
+        let (Some(hp), Some(hm)) = (along(h), along(-h)) else { return Err(TestCaseError::reject("left Q")) };
+        let rate = (hp - hm) / (2.0 * h);
+        let predicted: f64 = -cells.iter().map(|cc| cc.mass * k * cc.error.norm_squared()).sum::<f64>();
+        // Scale of the terms that must cancel: Σ M |u| |e| includes the exploration part.
+        let scale: f64 = cells.iter().zip(&u).map(|(cc, ui)| cc.mass * ui.norm() * cc.error.norm()).sum();
+        // Same error budget as the gradient test, in units of the rate (h chosen so that
+        // every robot moves 1e-6 L): 1e-6 of the scale.
+        prop_assert!((rate - predicted).abs() <= 1e-6 * scale.max(1e-300),
+            "rate {} vs predicted {} (scale {})", rate, predicted, scale);
+    }
+}
+
+fn start_inside(q: &ConvexPolygon, n: usize, seed: u64) -> Vec<Point> {
+    let mut s = seed | 1;
+    let mut next = || {
+        s ^= s << 13;
+        s ^= s >> 7;
+        s ^= s << 17;
+        (s >> 11) as f64 / (1u64 << 53) as f64
+    };
+    (0..n)
+        .map(|_| point_in(q, next(), next(), next()))
+        .collect()
+}
+
+proptest! {
+    #![proptest_config(config(24, 0x6c61_6479_0006, "proptest-regressions/control-sim.txt"))]
+
+    /// H is non-increasing along simulated trajectories (Theorem 1), basic and ladybug,
+    /// Euler and RK4, with a small step.
+    #[test]
+    fn cost_is_non_increasing((q, g) in region_and_generators(8), c in 0.0f64..5.0, k in 0.5f64..2.0,
+                              f in prop_oneof![Just(0.0), 1.0f64..20.0], seed in any::<u64>(), rk4 in any::<bool>()) {
+        let phi = Quadratic { m: q.centroid(), c };
+        let integrator = if rk4 { Integrator::Rk4 } else { Integrator::Euler };
+        let law = LadybugLaw::ladybug(k, f, g.len(), seed).unwrap();
+        // A tenth of the stability bound: the O(dt²) term of the step is then a small
+        // fraction of the O(dt) decrease (ratio ≈ dt (k² + f²) / (2k) ≤ 0.1 times the
+        // Hessian's relative size).
+        let dt = 0.1 * Integrator::Euler.max_stable_step(k, f).min(1.0 / k);
+        let Ok(mut sim) = NonAdaptiveSimulation::new(q.clone(), &g, phi, EXACT, law, integrator, dt, false) else {
+            return Err(TestCaseError::reject("coincident"));
+        };
+        let mut prev = sim.snapshot().unwrap().cost;
+        for step in 0..60 {
+            sim.step().unwrap();
+            let now = sim.snapshot().unwrap().cost;
+            // Exact quadrature: only rounding of the sum, ~1e-15 H; 1e-12 H of slack.
+            prop_assert!(now <= prev + 1e-12 * prev, "step {}: H rose from {} to {}", step, prev, now);
+            prev = now;
+        }
+    }
+
+    /// Every robot stays in Q at every step, for f up to 100, starting on the boundary and
+    /// in the corners (explicit Euler, dt k ≤ 1: the boundary rule's guarantee, so no
+    /// projection is ever needed).
+    #[test]
+    fn robots_stay_in_q(q in ladybug_testkit::strategies::convex_polygon(), f in prop_oneof![Just(100.0), 0.0f64..100.0],
+                        k in 0.5f64..2.0, seed in any::<u64>(), frac in 0.05f64..0.95) {
+        let v = q.vertices();
+        // Every vertex (corner) and a point on every edge.
+        let mut start: Vec<Point> = v.to_vec();
+        for i in 0..v.len() {
+            start.push(v[i] + (v[(i + 1) % v.len()] - v[i]) * frac);
+        }
+        start.push(q.centroid());
+        let law = LadybugLaw::ladybug(k, f, start.len(), seed).unwrap();
+        let dt = 0.5 * Integrator::Euler.max_stable_step(k, f).min(1.0 / k);
+        let phi = GaussianMixture::new(0.1, vec![Gaussian { mean: q.centroid(), sigma: 0.3, weight: 1.0 }]).unwrap();
+        let mut sim = NonAdaptiveSimulation::new(q.clone(), &start, phi, Rule::default(), law, Integrator::Euler, dt, false).unwrap();
+        for step in 0..100 {
+            sim.step().unwrap();
+            for (i, p) in sim.positions().iter().enumerate() {
+                prop_assert!(q.contains(*p), "step {}: robot {} at {:?} left Q (distance {:e})", step, i, p, -q.signed_distance(*p));
+            }
+        }
+        prop_assert_eq!(sim.network().projections(), 0);
+    }
+}
+
+/// The basic law converges to a centroidal Voronoi configuration: mean ‖e_i‖ < 1e-6.
+#[test]
+fn basic_law_converges() {
+    let q = ConvexPolygon::unit_square();
+    for (n, seed) in [(3, 11), (5, 12), (8, 13), (10, 14)] {
+        let start = start_inside(&q, n, seed);
+        let law = LadybugLaw::basic(1.0, n).unwrap();
+        // dt k = 0.9: close to Lloyd's iteration, stable (bound 2/k) and invariant (≤ 1/k).
+        let mut sim = NonAdaptiveSimulation::new(
+            q.clone(),
+            &start,
+            GaussianMixture::paper(),
+            Rule::Triangle { degree: 20 },
+            law,
+            Integrator::Euler,
+            0.9,
+            false,
+        )
+        .unwrap();
+        let mut steps = 0;
+        while sim.snapshot().unwrap().mean_error >= 1e-6 {
+            sim.step().unwrap();
+            steps += 1;
+            assert!(
+                steps < 20_000,
+                "n = {n}: mean error still {:e}",
+                sim.snapshot().unwrap().mean_error
+            );
+        }
+    }
+}
+
+#[test]
+fn step_bounds() {
+    // Euler: dt < 2k / (k² + f²) (0.0198 for k = 1, f = 10).
+    assert!((Integrator::Euler.max_stable_step(1.0, 10.0) - 2.0 / 101.0).abs() < 1e-15);
+    // RK4 on the real axis: |1 + z + z²/2 + z³/6 + z⁴/24| = 1 at z ≈ −2.785293563405282.
+    assert!((Integrator::Rk4.max_stable_step(1.0, 0.0) - 2.785_293_563_405_282).abs() < 1e-9);
+    // On the imaginary axis (k → 0) the RK4 limit is 2√2 / f.
+    assert!((Integrator::Rk4.max_stable_step(1e-12, 1.0) - 2.0 * 2f64.sqrt()).abs() < 1e-6);
+    let e = Integrator::Euler.check_step(0.02, 1.0, 10.0, false);
+    assert!(
+        matches!(
+            e,
+            Err(ControlError::StepTooLarge {
+                integrator: "euler",
+                ..
+            })
+        ),
+        "{e:?}"
+    );
+    assert!(Integrator::Euler.check_step(0.02, 1.0, 10.0, true).is_ok());
+    assert!(
+        Integrator::Euler
+            .check_step(0.019, 1.0, 10.0, false)
+            .is_ok()
+    );
+    // dt k <= 1 (invariance) is enforced too: k = 1, f = 0 allows dt < 2 for stability only.
+    assert!(matches!(
+        Integrator::Euler.check_step(1.5, 1.0, 0.0, false),
+        Err(ControlError::StepTooLarge { .. })
+    ));
+    assert!(matches!(
+        Integrator::Rk4.check_step(-0.1, 1.0, 0.0, true),
+        Err(ControlError::InvalidParameter { .. })
+    ));
+}
+
+#[test]
+fn exploration_signs_are_seeded() {
+    let a = exploration_gains(64, 10.0, 42).unwrap();
+    assert_eq!(a, exploration_gains(64, 10.0, 42).unwrap());
+    assert_ne!(a, exploration_gains(64, 10.0, 43).unwrap());
+    // Exactly ±f: the gains are copies of f with a sign, no arithmetic.
+    #[allow(clippy::float_cmp)]
+    let exact = a.iter().all(|&f| f.abs() == 10.0);
+    assert!(exact);
+    let plus = a.iter().filter(|&&f| f > 0.0).count();
+    // 64 fair signs: P(fewer than 16 of one sign) < 1e-4.
+    assert!((16..=48).contains(&plus), "{plus} positive of 64");
+    assert!(exploration_gains(3, -1.0, 0).is_err());
+}
+
+#[test]
+fn densities_are_validated() {
+    let q = ConvexPolygon::unit_square();
+    let g = |sigma: f64, weight: f64| Gaussian {
+        mean: Point::new(0.5, 0.5),
+        sigma,
+        weight,
+    };
+    assert!(matches!(
+        GaussianMixture::new(0.0, vec![g(0.0, 1.0)]),
+        Err(ControlError::InvalidParameter {
+            name: "gaussian sigma",
+            ..
+        })
+    ));
+    assert!(matches!(
+        GaussianMixture::new(0.0, vec![g(0.1, -1.0)]),
+        Err(ControlError::InvalidParameter {
+            name: "gaussian weight",
+            ..
+        })
+    ));
+    assert!(matches!(
+        GaussianMixture::new(f64::NAN, vec![]),
+        Err(ControlError::InvalidParameter {
+            name: "density offset",
+            ..
+        })
+    ));
+    // Underflow: a narrow Gaussian far away is zero on Q in floating point.
+    let far = GaussianMixture::new(
+        0.0,
+        vec![Gaussian {
+            mean: Point::new(10.0, 10.0),
+            sigma: 0.01,
+            weight: 1.0,
+        }],
+    )
+    .unwrap();
+    assert!(matches!(
+        far.check_positive_on(&q),
+        Err(ControlError::NotPositive { .. })
+    ));
+    assert!(GaussianMixture::paper().check_positive_on(&q).is_ok());
+    // The paper's normalisation: 100 / (σ √(2π)) at the centre.
+    let peak = GaussianMixture::paper().value(Point::new(1.0 / 6.0, 1.0 / 6.0));
+    let own = 100.0 / (0.18 * (2.0 * std::f64::consts::PI).sqrt());
+    let other = own * (-(2.0 * (4.0f64 / 6.0).powi(2)) / (2.0 * 0.18 * 0.18)).exp();
+    assert!((peak - (own + other)).abs() < 1e-12 * own);
+    // The basis network: fill and value agree; a below a_min is rejected.
+    let k = BasisNetwork::paper();
+    assert_eq!(k.len(), 10);
+    let mut buf = vec![0.0; 10];
+    let p = Point::new(0.3, 0.7);
+    k.fill(p, &mut buf);
+    let a: Vec<f64> = (0..10).map(|j| 0.1 + j as f64).collect();
+    let dot: f64 = buf.iter().zip(&a).map(|(x, y)| x * y).sum();
+    assert!((k.value(p, &a) - dot).abs() < 1e-13 * dot);
+    assert!(k.with_parameters(vec![0.05; 10], 0.1).is_err());
+    let d = k.with_parameters(a, 0.1).unwrap();
+    assert!(d.check_positive_on(&q).is_ok());
+}
+
+#[test]
+fn simulation_rejects_bad_input() {
+    let q = ConvexPolygon::unit_square();
+    let law = LadybugLaw::basic(1.0, 2).unwrap();
+    let mk = |p: &[Point], law: LadybugLaw, dt: f64| {
+        NonAdaptiveSimulation::new(
+            q.clone(),
+            p,
+            GaussianMixture::paper(),
+            Rule::default(),
+            law,
+            Integrator::Euler,
+            dt,
+            false,
+        )
+        .map(|_| ())
+    };
+    let ok = [Point::new(0.2, 0.2), Point::new(0.8, 0.8)];
+    assert!(mk(&ok, law.clone(), 0.1).is_ok());
+    assert!(matches!(
+        mk(
+            &[Point::new(0.2, 0.2), Point::new(1.8, 0.8)],
+            law.clone(),
+            0.1
+        ),
+        Err(ControlError::Geometry(_))
+    ));
+    assert!(matches!(
+        mk(
+            &[Point::new(0.2, 0.2), Point::new(0.2, 0.2)],
+            law.clone(),
+            0.1
+        ),
+        Err(ControlError::Geometry(_))
+    ));
+    assert!(matches!(
+        mk(&ok, law.clone(), -0.1),
+        Err(ControlError::InvalidParameter {
+            name: "time step dt",
+            ..
+        })
+    ));
+    assert!(matches!(
+        mk(&ok, LadybugLaw::basic(1.0, 3).unwrap(), 0.1),
+        Err(ControlError::LengthMismatch { .. })
+    ));
+    assert!(matches!(
+        mk(&[], LadybugLaw::basic(1.0, 0).unwrap(), 0.1),
+        Err(ControlError::Geometry(_))
+    ));
+    assert!(matches!(
+        LadybugLaw::basic(0.0, 2),
+        Err(ControlError::InvalidParameter {
+            name: "control gain k",
+            ..
+        })
+    ));
+}
