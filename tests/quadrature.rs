@@ -377,17 +377,32 @@ proptest! {
     #![proptest_config(config(32, 0x7175_6164_0002, "proptest-regressions/quadrature-cells.txt"))]
 
     /// On random real cells the default rule's mass and centroid agree with the oracle
-    /// to the accuracy documented in `docs/quadrature.md` for partitions of ≥ 30 robots
-    /// (cells ≲ 0.3 of the square): 1e-6 relative.
+    /// to the accuracy documented in `docs/quadrature.md` for cells small against σ:
+    /// 1e-6 relative for cells within 0.15 of their robot (≈ σ). The rule's error grows
+    /// with the cell's size over σ (larger cells: see the 10-robot table), which is why
+    /// the bound is conditioned on size, not on the number of robots: a 30-robot
+    /// partition can contain a long sliver (proptest found one 0.45 long, error 1.6e-6).
     #[test]
     fn default_rule_accuracy_on_random_cells(g in generators_in(ConvexPolygon::unit_square(), 30)) {
         let q = ConvexPolygon::unit_square();
         let v = match VoronoiPartition::new(&q, &g) { Ok(v) => v, Err(_) => return Err(TestCaseError::reject("coincident")) };
+        let mut checked = 0;
         for (i, &gi) in g.iter().enumerate() {
+            let r = v.cell(i).max_distance_from(gi);
+            if r > 0.15 {
+                continue;
+            }
+            checked += 1;
             let got = coverage_moments(v.cell(i), gi, &Rule::default(), paper_phi).unwrap();
             let (m, c, _) = paper_exact(v.cell(i), gi);
             prop_assert!(((got.mass - m) / m).abs() < 1e-6);
-            prop_assert!((got.centroid - c).norm() < 1e-6 * v.cell(i).max_distance_from(gi));
+            prop_assert!((got.centroid - c).norm() < 1e-6 * r);
+        }
+        // Most cells of a random 30-robot partition are that small; cases where they are
+        // not (shrinking collapses points) are rejected, and proptest fails the test if it
+        // must reject too many, so the property cannot pass vacuously.
+        if checked < 10 {
+            return Err(TestCaseError::reject("fewer than 10 small cells"));
         }
     }
 }

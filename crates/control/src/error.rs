@@ -48,6 +48,20 @@ pub enum ControlError {
         /// Which bound.
         reason: &'static str,
     },
+    /// An explicit step of the adaptation law above its stiffness bound
+    /// `dt < 2 / (γ λ_max(Γ) λ_max(Λ_i))`.
+    #[error(
+        "time step dt = {dt} exceeds the explicit adaptation bound {bound} for robot {robot} \
+         (2 / (gamma lambda_max(Gamma) lambda_max(Lambda_i))); use the semi-implicit step or a smaller dt"
+    )]
+    AdaptationStiff {
+        /// The robot whose Λ_i sets the bound.
+        robot: usize,
+        /// The step.
+        dt: f64,
+        /// The bound.
+        bound: f64,
+    },
     /// The Voronoi partition failed (coincident robots, a robot outside Q, ...).
     #[error("Voronoi partition: {0}")]
     Geometry(#[from] GeometryError),
@@ -72,7 +86,7 @@ pub enum ControlError {
 }
 
 /// `Ok` if `value` is finite and positive; otherwise a named error.
-pub(crate) fn positive(name: &'static str, value: f64) -> Result<f64, ControlError> {
+pub fn positive(name: &'static str, value: f64) -> Result<f64, ControlError> {
     if value.is_finite() && value > 0.0 {
         Ok(value)
     } else {
@@ -85,7 +99,7 @@ pub(crate) fn positive(name: &'static str, value: f64) -> Result<f64, ControlErr
 }
 
 /// `Ok` if `value` is finite and not negative; otherwise a named error.
-pub(crate) fn non_negative(name: &'static str, value: f64) -> Result<f64, ControlError> {
+pub fn non_negative(name: &'static str, value: f64) -> Result<f64, ControlError> {
     if value.is_finite() && value >= 0.0 {
         Ok(value)
     } else {

@@ -35,7 +35,7 @@
 
 mod coverage;
 mod density;
-mod error;
+pub(crate) mod error;
 mod integrator;
 mod law;
 mod network;
@@ -43,6 +43,8 @@ mod network;
 pub use coverage::{CellCoverage, cell_coverage, coverage_cost, network_coverage};
 pub use density::{BasisDensity, BasisNetwork, Gaussian, GaussianMixture, SensoryFunction};
 pub use error::ControlError;
+/// Parameter validation shared by the crates above (a named [`ControlError`] otherwise).
+pub use error::{non_negative as check_non_negative, positive as check_positive};
 pub use integrator::{Dynamics, Integrator, Stepper};
 pub use law::{
     GainMatrix, LadybugLaw, effective_exploration_gain, exploration_gains, perpendicular,

@@ -10,12 +10,14 @@
 //! then scaled back (`s²`, `s³`, `s⁴`). Two exact methods are used:
 //!
 //! **Series** (polygon small compared with the Gaussian's curvature: with `c` the vertex
-//! average, `R` the largest vertex distance from `c`, `ε = |c|R + R²/2 ≤ 0.75`): fan the
-//! polygon from `c` into positive triangles `c + u a + v b` over the unit simplex; there
+//! average, `R` the largest vertex distance from `c`, `ε = |c|R + R²/2 ≤ 2`): fan the
+//! polygon from `c` into positive triangles `c + u a + v b` over the unit simplex (the
+//! shape `a, b` is taken from the original coordinates, not through `q - mu`); there
 //! `|x|²/2 = |c|²/2 + p(u, v)` with `p` a quadratic polynomial, and
 //! `∫ m(u,v) e^{-p} = Σ_n ∫ m (-p)^n / n!` with the exact simplex monomial integrals
-//! `∫ u^i v^j = i! j! / (i+j+2)!` (`|p| ≤ ε`, so about 25 terms reach 1e-18). This is the
-//! regime where every boundary formula below cancels catastrophically (tiny polygons).
+//! `∫ u^i v^j = i! j! / (i+j+2)!` (`|p| ≤ ε`, so at most 27 terms reach 1e-18 of the
+//! result). This is the regime where the boundary formulas below cancel (tiny polygons,
+//! and small polygons a few `s` away, whose moments about `mu` would lose ~`D/L`).
 //!
 //! **Fan from the mean** (otherwise). For an edge at signed distance `h` from the mean
 //! (positive when the mean is on the inner side) with arc positions `t1 < t2` measured from
@@ -30,11 +32,14 @@
 //! `E = ∫ e^{-h²(1+x²)/2}/(1+x²) dx` (the angles cancel exactly since the winding number
 //! is 0). Whichever of the two sums has the smaller sum of magnitudes is used. Each `E`
 //! piece is `2π [T(h, a2) - T(h, a1)]` (Owen's T from the `owens-t` crate) or
-//! `U(h, t1) - U(h, t2)`, whichever cancels less. The tail is computed from the convergent
-//! positive series (derived with `τ² = t² + 2w` and a binomial expansion)
+//! `U(h, t1) - U(h, t2)`, whichever cancels less: a segment far beyond the foot (e.g. an
+//! edge pointing at a distant mean) has a tiny `E` that the `T` difference would lose
+//! entirely. The tail comes from the convergent positive series (substitute
+//! `τ² = t² + 2w`, expand `(t² + 2w)^{-1/2}` binomially about `r² + 2w`)
 //! `U(h,t) = h r^{-3} e^{-r²/2} Σ_j C(2j,j) 4^{-j} (h²/r²)^j γ_j(r²/2)`, `r² = h² + t²`,
-//! `γ_j(z) = e^z z^{j+3/2} Γ(-j-1/2, z)` from a continued fraction and the stable downward
-//! recurrence `γ_{j-1} = 1 - (j + 1/2) γ_j / z`; for `h² > 2 t²` the quadrant identity
+//! `γ_j(z) = e^z z^{j+3/2} Γ(-j-1/2, z)` from one bottom-up Legendre continued fraction and
+//! the recurrence `γ_{j-1} = 1 - (j + 1/2) γ_j / z` run in its stable direction on each
+//! side of `j ≈ z`; for `h² > 2 t²` the quadrant identity
 //! `U(h,t) + U(t,h) = (π/2) erfc(h/√2) erfc(t/√2)` keeps the ratio `h²/r²` below 2/3.
 //! Right triangles inside the unit disc (`h² + t² ≤ 1`) use the series
 //! `R = h Σ_k (-1)^{k+1} / (2^k k!) ∫ (h² + τ²)^{k-1} dτ` instead.
@@ -46,15 +51,21 @@
 //! `|q - p|² = |q - r|² + 2 (q - r)·(r - p) + |r - p|²` about the method's reference point
 //! `r` (`c` for the series, `mu` for the fan).
 //!
+//! `erf`/`erfc` are implemented here (series and continued fraction, a few ulp):
+//! `statrs` 0.19's are only good to ~1e-10 relative on [0.5, 5] (its own tests allow
+//! `|erf(0.5) - exact| < 1e-9`), far too coarse for this oracle.
+//!
 //! # Accuracy
-//! About 1e-15 relative for the mass in both regimes, including `mu` inside, on an edge or
-//! vertex, outside, or far away (values down to the underflow limit; beyond it, 0 and
-//! never NaN), and polygons from 1e-6 s to 1e6 s. Known losses: in the fan regime the
-//! moments are formed about `mu`, so for a polygon far from `mu` (distance `D`, size `L`,
-//! in units of `s`) the first moment about the polygon and the second moment about a point
-//! near it lose a factor up to about `D/L` (at most ~`D²`, i.e. < 1e3 before underflow);
-//! very thin slivers (width `w`) at distance ~`s` lose about `1/w`. Components that vanish
-//! by symmetry are only accurate absolutely (relative to `mass · (|mu| + s)`).
+//! About 1e-15 relative for the mass, times the problem's own condition number
+//! `~1 + D²` (`D` = distance from `mu` to the polygon in units of `s`; rounding the inputs
+//! by ε moves the result by ~`D² ε`), in both regimes: `mu` inside, on an edge or vertex,
+//! outside or far away (down to the underflow limit; beyond it 0, never NaN), polygons from
+//! 1e-6 s to 1e6 s. Known extra losses: in the fan regime the moments are formed about
+//! `mu`, so for a polygon far from `mu` (size `L`, in units of `s`) the first moment and
+//! the second moment about a point near the polygon lose a factor up to about `D/L`
+//! (bounded by ~`D²`, i.e. < 1.5e3 before underflow; ~2–5 in the tested cases); very thin
+//! slivers (width `w`) at distance ~`s` lose about `1/w`. Components that vanish by
+//! symmetry are accurate only absolutely (relative to `mass · (|mu| + s)`).
 
 use core::f64::consts::PI;
 
@@ -64,7 +75,7 @@ use ladybug_geometry::{Point, Vector};
 const SQRT_FRAC_PI_2: f64 = 1.253_314_137_315_500_3;
 
 /// Polygons with `|c| R + R² / 2` up to this (scaled units) use the series method.
-const SERIES_EPS: f64 = 0.75;
+const SERIES_EPS: f64 = 2.0;
 
 /// All three integrals of [`moments`].
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -118,6 +129,10 @@ pub fn moments(poly: &[Point], mu: Point, s: f64, p: Point) -> GaussianMoments {
 
 /// Which exact method to use (tests force each one to cross-check them).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(
+    not(test),
+    allow(dead_code, reason = "the forced methods are used by the tests only")
+)]
 enum Method {
     Auto,
     Series,
@@ -173,8 +188,7 @@ fn moments_with(poly: &[Point], mu: Point, s: f64, p: Point, method: Method) -> 
     let sc = if series {
         series_moments(&shape, c, centre)
     } else {
-        let w: Vec<Vector> = verts.iter().map(|v| (v - mu) / s).collect();
-        fan_moments(&w, mu)
+        fan_moments(&verts, mu, s)
     };
     let s2 = s * s;
     let rp = (sc.reference - p) / s;
@@ -198,7 +212,7 @@ fn series_parameter(shape: &[Vector], c: Vector) -> f64 {
 // ---------------------------------------------------------------------------------------
 // Series method.
 
-/// Maximum order of the exponential series (`|p| ≤ SERIES_EPS` needs about 25).
+/// Maximum order of the exponential series (`ε ≤ SERIES_EPS` needs at most 27).
 const SERIES_NMAX: usize = 60;
 /// Row length of the coefficient arrays (degree up to `2 NMAX`, plus 2 for the weights).
 const SERIES_DIM: usize = 2 * SERIES_NMAX + 3;
@@ -224,6 +238,11 @@ fn simplex_monomials() -> &'static [f64] {
 /// Series method on the polygon `centre + s·shape`, with `c = (centre - mu) / s`.
 fn series_moments(shape: &[Vector], c: Vector, centre: Point) -> Scaled {
     let mom = simplex_monomials();
+    let eps = series_parameter(shape, c); // bounds |p| on every fan triangle
+    assert!(
+        eps <= 10.0,
+        "series method used outside its range (eps = {eps})"
+    );
     let n = shape.len();
     let mut mass = 0.0;
     let mut m1 = Vector::zeros();
@@ -238,7 +257,7 @@ fn series_moments(shape: &[Vector], c: Vector, centre: Point) -> Scaled {
         let (aa, ab, bb) = (a.norm_squared(), a.dot(&b), b.norm_squared());
         // |c + u a + v b|² / 2 = |c|² / 2 + p(u, v).
         let quad = [c.dot(&a), c.dot(&b), 0.5 * aa, ab, 0.5 * bb];
-        let i = simplex_exp_quadratic(quad, mom);
+        let i = simplex_exp_quadratic(quad, eps, mom);
         mass += jac * i[0];
         m1 += (a * i[1] + b * i[2]) * jac;
         m2 += jac * (aa * i[3] + 2.0 * ab * i[4] + bb * i[5]);
@@ -253,61 +272,54 @@ fn series_moments(shape: &[Vector], c: Vector, centre: Point) -> Scaled {
 }
 
 /// `∫_S m e^{-p}` over the unit simplex for `m ∈ {1, u, v, u², uv, v²}` and
-/// `p = q[0] u + q[1] v + q[2] u² + q[3] uv + q[4] v²`, by the exponential series with exact
-/// monomial integrals.
-fn simplex_exp_quadratic(q: [f64; 5], mom: &[f64]) -> [f64; 6] {
+/// `p = q[0] u + q[1] v + q[2] u² + q[3] uv + q[4] v²` with `|p| ≤ eps` on the simplex, by
+/// the exponential series with exact monomial integrals. The `n`-th term is at most
+/// `eps^n / n!` times the simplex area while the result is at least `e^{-eps}` times it,
+/// which decides when to stop.
+fn simplex_exp_quadratic(q: [f64; 5], eps: f64, mom: &[f64]) -> [f64; 6] {
     const D: usize = SERIES_DIM;
     let at = |i: usize, j: usize| mom[i * D + j];
-    let psum: f64 = q.iter().map(|x| x.abs()).sum();
-    let mut term = vec![0.0; D * D];
-    let mut next = vec![0.0; D * D];
-    term[0] = 1.0;
-    let mut deg = 0;
-    let mut acc = [0.0; 6];
-    for n in 0..=SERIES_NMAX {
-        if n > 0 {
-            // term <- term * (-p) / n
-            for i in 0..=deg + 2 {
-                next[i * D..i * D + deg + 3 - i].fill(0.0);
-            }
-            let f = -1.0 / n as f64;
-            for i in 0..=deg {
-                for j in 0..=deg - i {
-                    let t = term[i * D + j];
-                    if t == 0.0 {
-                        continue;
-                    }
-                    let t = t * f;
-                    next[(i + 1) * D + j] += t * q[0];
-                    next[i * D + j + 1] += t * q[1];
-                    next[(i + 2) * D + j] += t * q[2];
-                    next[(i + 1) * D + j + 1] += t * q[3];
-                    next[i * D + j + 2] += t * q[4];
-                }
-            }
-            core::mem::swap(&mut term, &mut next);
-            deg += 2;
-        }
-        let mut bound = 0.0;
-        for i in 0..=deg {
-            for j in 0..=deg - i {
-                let t = term[i * D + j];
-                if t == 0.0 {
-                    continue;
-                }
-                acc[0] += t * at(i, j);
-                acc[1] += t * at(i + 1, j);
-                acc[2] += t * at(i, j + 1);
-                acc[3] += t * at(i + 2, j);
-                acc[4] += t * at(i + 1, j + 1);
-                acc[5] += t * at(i, j + 2);
-                bound += t.abs() * at(i, j);
-            }
-        }
-        // Past n > psum the terms decrease geometrically; `bound` dominates all six.
-        if n as f64 > 2.0 * psum + 1.0 && bound <= 1e-19 * acc[0].abs() {
+    // Number of terms: the first n with eps^(n+1)/(n+1)! ≤ 1e-18 e^{-eps}, past the peak.
+    let stop = 1e-18 * (-eps).exp();
+    let (mut nterms, mut bound) = (0, 1.0);
+    while nterms < SERIES_NMAX {
+        nterms += 1;
+        bound *= eps / (nterms + 1) as f64;
+        if (nterms + 2) as f64 > 2.0 * eps && bound <= stop {
             break;
         }
+    }
+    // Coefficient arrays (degree ≤ 2 nterms) padded by two zero rows/columns so that
+    // `next` can gather from `term`.
+    let w = 2 * nterms + 3;
+    let mut term = vec![0.0; w * w];
+    let mut next = vec![0.0; w * w];
+    term[2 * w + 2] = 1.0;
+    let mut acc = [at(0, 0), at(1, 0), at(0, 1), at(2, 0), at(1, 1), at(0, 2)];
+    let mut deg = 0;
+    for n in 1..=nterms {
+        // next = term * (-p) / n, integrated on the fly.
+        let f = -1.0 / n as f64;
+        deg += 2;
+        for i in 0..=deg {
+            for j in 0..=deg - i {
+                let b = (i + 2) * w + j + 2;
+                let v = f
+                    * (q[0] * term[b - w]
+                        + q[1] * term[b - 1]
+                        + q[2] * term[b - 2 * w]
+                        + q[3] * term[b - w - 1]
+                        + q[4] * term[b - 2]);
+                next[b] = v;
+                acc[0] += v * at(i, j);
+                acc[1] += v * at(i + 1, j);
+                acc[2] += v * at(i, j + 1);
+                acc[3] += v * at(i + 2, j);
+                acc[4] += v * at(i + 1, j + 1);
+                acc[5] += v * at(i, j + 2);
+            }
+        }
+        core::mem::swap(&mut term, &mut next);
     }
     acc
 }
@@ -315,23 +327,26 @@ fn simplex_exp_quadratic(q: [f64; 5], mom: &[f64]) -> [f64; 6] {
 // ---------------------------------------------------------------------------------------
 // Fan-from-the-mean method.
 
-fn fan_moments(w: &[Vector], mu: Point) -> Scaled {
-    let n = w.len();
+fn fan_moments(verts: &[Point], mu: Point, s: f64) -> Scaled {
+    let n = verts.len();
     let (mut w_sum, mut w_abs, mut e_sum, mut e_abs) = (0.0, 0.0, 0.0, 0.0);
     let mut inside = true;
     let mut m1 = Vector::zeros();
     let mut hl = 0.0;
     for k in 0..n {
-        let a = w[k];
-        let b = w[(k + 1) % n];
-        let d = b - a;
+        // The edge direction from the original coordinates: through `q - mu` a short edge
+        // far from `mu` would get its normal, hence `h`, wrong by ~ε |q - mu|² / len.
+        let (va, vb) = (verts[k], verts[(k + 1) % n]);
+        let d = (vb - va) / s;
         let len = d.norm();
         if len.abs() <= 0.0 {
             continue;
         }
         let u = d / len;
         let normal = Vector::new(u.y, -u.x);
-        let h = cross(a, b) / len;
+        let a = (va - mu) / s;
+        let b = (vb - mu) / s;
+        let h = 0.5 * (a + b).dot(&normal);
         let t1 = a.dot(&u);
         let ell = exp_half_sq(h) * gauss_interval(t1, t1 + len);
         m1 -= normal * ell;
@@ -436,10 +451,17 @@ fn disc_series(h: f64, t1: f64, t2: f64) -> f64 {
     h * sum
 }
 
-/// `2π T(h, t/h) = ∫_0^{t/h} e^{-h²(1+x²)/2} / (1+x²) dx` for `h > 0`, `t ≥ 0`.
+/// `2π T(h, t/h) = ∫_0^{t/h} e^{-h²(1+x²)/2} / (1+x²) dx` for `h > 0`, `t ≥ 0`: Owen's T
+/// from `owens-t`, except where the tail is under half the total, where
+/// `U(h, 0) - U(h, t)` is at least as accurate (`owens-t` evaluates `e^{-h²/2}` directly,
+/// good to ~`h² ε / 2` only).
 fn head(h: f64, t: f64) -> f64 {
     if t <= 0.0 {
-        0.0
+        return 0.0;
+    }
+    let (total, rest) = (SQRT_FRAC_PI_2 * gauss_tail(h), tail(h, t));
+    if rest <= 0.5 * total {
+        total - rest
     } else {
         2.0 * PI * owens_t::owens_t(h, t / h)
     }
@@ -747,7 +769,7 @@ mod tests {
 
     /// Mass, first moment and second moment about `p` of a rectangle by factorisation
     /// into 1-D integrals.
-    pub(super) fn rect_exact(
+    fn rect_exact(
         x0: f64,
         x1: f64,
         y0: f64,
@@ -792,7 +814,21 @@ mod tests {
             (-1e6, 2e6, 0.0, 1e6, pt(0.5, -0.3)),
             (0.0, 1e6, 2.0, 1e6, pt(0.0, 0.0)),
             (-3.0, 4.0, -2.0, 5.0, pt(0.0, 0.0)),
+            // Larger than s (fan method): mu at a vertex, on an edge, a hair inside and
+            // outside an edge, beside a corner, and far out.
+            (0.0, 5.0, 0.0, 3.0, pt(5.0, 3.0)),
+            (0.0, 5.0, 0.0, 3.0, pt(2.0, 0.0)),
+            (0.0, 5.0, 0.0, 3.0, pt(2.0, 1e-12)),
+            (0.0, 5.0, 0.0, 3.0, pt(2.0, -1e-12)),
+            (0.0, 5.0, 0.0, 3.0, pt(-0.5, -0.4)),
+            (0.0, 4.0, 0.0, 3.0, pt(-9.0, 1.5)),
+            (0.0, 4.0, 0.0, 3.0, pt(9.0, 7.0)),
         ];
+        // Tolerance 1e-13: the oracle and the reference round the inputs differently, which
+        // alone moves results by ~(D/s)² ε (D up to 13 s here, so up to ~2e-14); the
+        // reference's first moment of a long interval far from mu is `I1 - m I0`, which
+        // cancels by a factor up to ~25 (mpmath spot checks put the oracle at ≤ 3e-15 on
+        // the far cases).
         let mut worst = [0.0_f64; 3];
         for &(x0, x1, y0, y1, mu) in &cases {
             let poly = rect(x0, x1, y0, y1);
@@ -812,18 +848,6 @@ mod tests {
             assert!(
                 e_q < 1e-13,
                 "second {e_q:e} for {x0},{x1},{y0},{y1} mu {mu}"
-            );
-            eprintln!(
-                "case {x0},{x1},{y0},{y1} mu {mu}: {e_m:.1e} {e_f:.1e} {e_q:.1e} series={}",
-                series_parameter(
-                    &poly
-                        .iter()
-                        .map(|v| (v - Point::from(
-                            poly.iter().map(|w| w.coords).sum::<Vector>() / 4.0
-                        )) / s)
-                        .collect::<Vec<_>>(),
-                    (Point::from(poly.iter().map(|w| w.coords).sum::<Vector>() / 4.0) - mu) / s
-                ) <= SERIES_EPS
             );
             worst = [worst[0].max(e_m), worst[1].max(e_f), worst[2].max(e_q)];
         }
@@ -920,7 +944,6 @@ mod tests {
                     (g.first - want_first).norm() / scale,
                     rel(g.second_about_p, base.second_about_p),
                 ];
-                eprintln!("DBG {:?}", e);
                 for x in e {
                     assert!(x < 1e-13, "rotation {th}: {e:?}");
                     worst = worst.max(x);
@@ -980,7 +1003,6 @@ mod tests {
                 (ga.first + gb.first - g.first).norm() / scale,
                 rel(ga.second_about_p + gb.second_about_p, g.second_about_p),
             ];
-            eprintln!("DBG {:?}", e);
             for x in e {
                 assert!(x < 1e-13, "split {n} {c}: {e:?}");
                 worst = worst.max(x);
@@ -1006,7 +1028,6 @@ mod tests {
                 (g.first - mu.coords * m).norm() / (mu.coords.norm() * m),
                 rel(g.second_about_p, 4.0 * PI * s.powi(4)),
             ];
-            eprintln!("DBG {:?}", e);
             for x in e {
                 assert!(x < 1e-13, "whole plane {mu} {s}: {e:?}");
                 worst = worst.max(x);
@@ -1097,13 +1118,59 @@ mod tests {
                 (g.first - f).norm() / f.norm(),
                 rel(g.second_about_p, q),
             ];
-            eprintln!("DBG {:?}", e);
             for x in e {
                 assert!(x < 1e-12, "brute force {mu} {s}: {e:?}");
                 worst = worst.max(x);
             }
         }
         eprintln!("brute force: worst {worst:e}");
+    }
+
+    /// A convex polygon inscribed in a rotated ellipse of diameter 1 around the origin.
+    fn inscribed(k: usize, gaps: &[f64], rotation: f64, aspect: f64) -> Vec<Point> {
+        let total: f64 = gaps[..k].iter().sum();
+        let (sn, cs) = rotation.sin_cos();
+        let mut theta = 0.0_f64;
+        gaps[..k]
+            .iter()
+            .map(|g| {
+                let (y, x) = theta.sin_cos();
+                theta += g / total * core::f64::consts::TAU;
+                let (ex, ey) = (0.5 * x, 0.5 * aspect * y);
+                pt(cs * ex - sn * ey, sn * ex + cs * ey)
+            })
+            .collect()
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::test_runner::Config {
+            cases: 40,
+            failure_persistence: None,
+            rng_seed: proptest::test_runner::RngSeed::Fixed(0x6a55_0e7a),
+            ..proptest::test_runner::Config::default()
+        })]
+
+        /// Random convex polygons (3..8 vertices, unit size) against the brute-force rule,
+        /// with `s` from 0.3 to 2 and `mu` anywhere within 3 s of the polygon's centre
+        /// (tolerance as in `brute_force_agreement`).
+        #[test]
+        fn random_polygons_against_brute_force(
+            k in 3usize..=8,
+            gaps in proptest::collection::vec(0.2f64..1.0, 8),
+            rotation in 0.0f64..6.3,
+            aspect in 0.3f64..=1.0,
+            s in 0.3f64..2.0,
+            (mx, my) in (-3.0f64..3.0, -3.0f64..3.0),
+            (px, py) in (-1.0f64..1.0, -1.0f64..1.0),
+        ) {
+            let poly = inscribed(k, &gaps, rotation, aspect);
+            let (mu, p) = (pt(mx * s, my * s), pt(px, py));
+            let (m, f, q) = brute_force(&poly, mu, s, p);
+            let g = moments(&poly, mu, s, p);
+            let scale = m * poly.iter().map(|v| v.coords.norm()).fold(0.0, f64::max);
+            let e = [rel(g.mass, m), (g.first - f).norm() / scale, rel(g.second_about_p, q)];
+            proptest::prop_assert!(e.iter().all(|&x| x < 1e-12), "{e:?}");
+        }
     }
 
     // ----- internal cross-checks ----------------------------------------------------------
@@ -1128,13 +1195,44 @@ mod tests {
                 (a.first - b.first).norm() / scale,
                 rel(b.second_about_p, a.second_about_p),
             ];
-            eprintln!("DBG {:?}", e);
             for x in e {
                 assert!(x < 1e-13, "methods {mu} {s}: {e:?}");
                 worst = worst.max(x);
             }
         }
         eprintln!("series vs fan: worst {worst:e}");
+    }
+
+    /// The tail of Owen's T against 40-digit values (mpmath quadrature of
+    /// `h e^{-h²/2} ∫_t^∞ e^{-τ²/2} / (h² + τ²) dτ`), over both branches (direct series for
+    /// `h² ≤ 2t²`, quadrant identity otherwise), small and large `z = r²/2`.
+    #[test]
+    fn owen_tail_matches_reference_values() {
+        let table = [
+            (0.01, 0.0001, 1.548_264_227_605_132_5),
+            (1.0, 1.0, 0.079_078_566_807_445_04),
+            (2.0, 1.0, 0.017_278_684_124_691_41),
+            (0.5, 3.0, 0.000_137_586_172_268_446_2),
+            (12.0, 1.0, 1.752_526_389_331_651_8e-33),
+            (12.0, 3.0, 1.410_983_192_964_404e-35),
+            (30.0, 1.0, 4.883_047_304_953_549_4e-198),
+            (0.5, 8.0, 1.039_919_732_597_598e-17),
+            (3.0, 9.0, 1.025_502_019_051_478e-22),
+            (0.001, 2.0, 1.064_151_021_286_069_6e-5),
+            (7.0, 0.01, 3.987_939_755_466_998e-12),
+            (0.3, 0.2, 0.641_602_412_978_472),
+        ];
+        let mut worst = 0.0_f64;
+        for (h, t, u) in table {
+            let e = rel(tail(h, t), u);
+            assert!(
+                e < 2e-15,
+                "U({h}, {t}) = {:e}, want {u:e}: {e:e}",
+                tail(h, t)
+            );
+            worst = worst.max(e);
+        }
+        eprintln!("owen tail: worst {worst:e}");
     }
 
     /// The tail series, the quadrant identity and Owen's T are mutually consistent:
@@ -1145,7 +1243,7 @@ mod tests {
         for &h in &[0.01, 0.3, 1.0, 2.0, 5.0, 12.0, 30.0] {
             for &t in &[1e-4, 0.05, 0.5, 1.0, 3.0, 7.0, 20.0] {
                 let total = SQRT_FRAC_PI_2 * gauss_tail(h);
-                let sum = head(h, t) + tail(h, t);
+                let sum = 2.0 * PI * owens_t::owens_t(h, t / h) + tail(h, t);
                 // owens-t evaluates exp(-h²/2 ...) directly, which is only good to ~h² ε/2.
                 let e = rel(sum, total) / (1.0 + 0.5 * h * h);
                 assert!(e < 4e-16, "h {h} t {t}: {e:e}");
@@ -1177,6 +1275,10 @@ mod tests {
     fn timing() {
         let cases = [
             (hexagon(), pt(0.8, 0.7), 2.0),
+            (hexagon(), pt(0.8, 0.7), 0.9),
+            (hexagon(), pt(2.5, -0.5), 1.2),
+            (hexagon(), pt(2.2, -0.3), 1.3),
+            (hexagon(), pt(2.5, -0.5), 0.9),
             (hexagon(), pt(0.8, 0.7), 0.3),
             (pentagon(), pt(0.0, 0.0), 0.5),
         ];
@@ -1188,39 +1290,15 @@ mod tests {
                 acc += moments(poly, *mu, *s, pt(f64::from(k) * 1e-4, 0.0)).mass;
             }
             let dt = t.elapsed().as_secs_f64() / f64::from(n);
-            eprintln!("s = {s}: {:.2} us per call ({acc})", dt * 1e6);
-        }
-    }
-}
-#[cfg(test)]
-mod dbg {
-    use super::*;
-    #[test]
-    fn dbg_print() {
-        for &l in &[0.05, 0.2, 0.5, 1.0, 1.5, 2.0, 3.0] {
-            for &d in &[0.0, 0.3, 1.0, 2.0, 4.0] {
-                let (x0, x1, y0, y1) = (0.13, 0.13 + l, -0.21, -0.21 + 0.7 * l);
-                let mu = Point::new(0.13 + 0.5 * l + d * 0.8, -0.21 + 0.35 * l + d * 0.6);
-                let poly = vec![
-                    Point::new(x0, y0),
-                    Point::new(x1, y0),
-                    Point::new(x1, y1),
-                    Point::new(x0, y1),
-                ];
-                let (m, _f, q) = tests::rect_exact(x0, x1, y0, y1, mu, 1.0, Point::new(x0, y0));
-                let centre = Point::new(0.5 * (x0 + x1), 0.5 * (y0 + y1));
-                let shape: Vec<Vector> = poly.iter().map(|v| v - centre).collect();
-                let eps = series_parameter(&shape, centre - mu);
-                let a = moments_with(&poly, mu, 1.0, Point::new(x0, y0), Method::Series);
-                let b = moments_with(&poly, mu, 1.0, Point::new(x0, y0), Method::Fan);
-                eprintln!(
-                    "L {l} D {d} eps {eps:.2}: series {:.1e} {:.1e} fan {:.1e} {:.1e}",
-                    (a.mass - m).abs() / m,
-                    (a.second_about_p - q).abs() / q,
-                    (b.mass - m).abs() / m,
-                    (b.second_about_p - q).abs() / q
-                );
-            }
+            let c = Point::from(poly.iter().map(|v| v.coords).sum::<Vector>() / poly.len() as f64);
+            let shape: Vec<Vector> = poly.iter().map(|v| (v - c) / *s).collect();
+            let eps = series_parameter(&shape, (c - mu) / *s);
+            let method = if eps <= SERIES_EPS { "series" } else { "fan" };
+            eprintln!(
+                "{} vertices, eps {eps:.2} ({method}): {:.1} us per call ({acc:.3e})",
+                poly.len(),
+                dt * 1e6
+            );
         }
     }
 }

@@ -54,7 +54,8 @@ pub fn convex_polygon_at(scale: f64, offset: f64) -> impl Strategy<Value = Conve
                     Point::from(centre + Vector::new(c * ex - s * ey, s * ex + c * ey))
                 })
                 .collect();
-            ConvexPolygon::new(&vertices).expect("an inscribed polygon with spread angles is convex")
+            ConvexPolygon::new(&vertices)
+                .expect("an inscribed polygon with spread angles is convex")
         })
 }
 

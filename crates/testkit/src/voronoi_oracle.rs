@@ -139,7 +139,9 @@ pub fn check_partition(
             for &w in vs {
                 let side = cross(d.x, d.y, w.x - a.x, w.y - a.y) / len;
                 if side < -dist_tol {
-                    return Err(format!("cell {i} is not convex at edge {k} (side {side:e})"));
+                    return Err(format!(
+                        "cell {i} is not convex at edge {k} (side {side:e})"
+                    ));
                 }
             }
         }
@@ -176,7 +178,9 @@ pub fn check_partition(
             let cj = v.cell(j);
             let touching = vs.iter().any(|&w| cj.distance_to_boundary(w) <= dist_tol);
             if !touching {
-                return Err(format!("{i} and {j} are neighbours but their cells do not touch"));
+                return Err(format!(
+                    "{i} and {j} are neighbours but their cells do not touch"
+                ));
             }
         }
     }

@@ -1,0 +1,524 @@
+//! The adaptive network: every robot's position and learner state, stepped together.
+
+use crate::AdaptationGains;
+use crate::robot::{
+    AdaptiveContext, AdaptiveRobotInput, LearnerView, Neighbour, RobotEstimates, RobotWorkspace,
+    block_len, robot_rates,
+};
+use ladybug_control::{
+    BasisNetwork, ControlError, Dynamics, Integrator, LadybugLaw, SensoryFunction, Stepper,
+    network_coverage,
+};
+use ladybug_geometry::{ConvexPolygon, Point, VoronoiPartition};
+use ladybug_quadrature::Rule;
+use nalgebra::{DMatrix, DVector, SymmetricEigen};
+
+/// How the adaptive system is stepped.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum AdaptiveIntegrator {
+    /// Explicit Euler for positions, Λ, λ and the explicit part of the adaptation law,
+    /// implicit in the stiff linear term `−γ Γ Λ_i â_i`:
+    /// `(Γ⁻¹ + dt γ Λ_i⁺) â_i⁺ = Γ⁻¹ â_i + dt (−F_i â_i + γ λ_i⁺ − ζ Σ_j l_ij (â_i − â_j))`,
+    /// then the projection. Unconditionally stable in that term (the matrix is SPD).
+    SemiImplicitEuler,
+    /// The shared explicit integrators on the whole state; each step checks the
+    /// stiffness bound `dt < 2 / (γ λ_max(Γ) λ_max(Λ_i))` for every robot.
+    Explicit(Integrator),
+}
+
+/// The adaptive network as a [`Dynamics`] on the flat state (one block per robot, see
+/// [`block_len`]).
+pub struct AdaptiveSystem<S: SensoryFunction> {
+    region: ConvexPolygon,
+    truth: S,
+    basis: BasisNetwork,
+    gains: AdaptationGains,
+    law: LadybugLaw,
+    rule: Rule,
+    dt: Option<f64>,
+    partition: VoronoiPartition,
+    positions: Vec<Point>,
+    ws: RobotWorkspace,
+    /// Per robot: `F_i` (m²) and the consensus sum (m) of the last evaluation.
+    f_matrices: Vec<f64>,
+    consensus: Vec<f64>,
+    estimates: Vec<RobotEstimates>,
+    projections: usize,
+}
+
+impl<S: SensoryFunction> AdaptiveSystem<S> {
+    /// m.
+    pub fn basis_len(&self) -> usize {
+        self.basis.len()
+    }
+
+    /// The number of robots.
+    pub fn robots(&self) -> usize {
+        self.law.exploration_gains().len()
+    }
+
+    /// Per-robot estimates of the last evaluation.
+    pub fn estimates(&self) -> &[RobotEstimates] {
+        &self.estimates
+    }
+
+    /// The partition of the last evaluation.
+    pub fn partition(&self) -> &VoronoiPartition {
+        &self.partition
+    }
+
+    /// How often a robot had to be projected back onto Q (RK4 only; see
+    /// `ladybug_control::CoverageNetwork`).
+    pub fn projections(&self) -> usize {
+        self.projections
+    }
+
+    /// The gains.
+    pub fn gains(&self) -> &AdaptationGains {
+        &self.gains
+    }
+
+    /// Per robot, `Σ_j l_ij (â_i − â_j)` of the last evaluation (robot i's m values at
+    /// `[i m, (i + 1) m)`). Summed over the network it vanishes (l_ij = l_ji).
+    pub fn consensus_terms(&self) -> &[f64] {
+        &self.consensus
+    }
+
+    fn evaluate(&mut self, t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), ControlError> {
+        let m = self.basis.len();
+        let b = block_len(m);
+        let n = self.robots();
+        self.positions.clear();
+        for blk in x.chunks_exact(b) {
+            let p = Point::new(blk[0], blk[1]);
+            self.positions.push(if self.region.contains(p) {
+                p
+            } else {
+                self.region.closest_point(p)
+            });
+        }
+        self.partition.recompute(&self.region, &self.positions)?;
+        self.f_matrices.resize(n * m * m, 0.0);
+        self.consensus.resize(n * m, 0.0);
+        self.estimates.clear();
+        let ctx = AdaptiveContext {
+            region: &self.region,
+            basis: &self.basis,
+            gains: &self.gains,
+            k: self.law.k(),
+            rule: &self.rule,
+            dt: self.dt,
+        };
+        let mut neighbours: Vec<Neighbour<'_>> = Vec::new();
+        for i in 0..n {
+            let blk = &x[i * b..(i + 1) * b];
+            neighbours.clear();
+            if self.gains.consensus() > 0.0 {
+                for &j in self.partition.neighbors(i) {
+                    neighbours.push(Neighbour {
+                        index: j,
+                        a_hat: &x[j * b + 2..j * b + 2 + m],
+                        shared_edge: self.partition.shared_edge_length(i, j),
+                    });
+                }
+            }
+            let p = self.positions[i];
+            let input = AdaptiveRobotInput {
+                time: t,
+                position: p,
+                exploration_gain: self.law.exploration_gains()[i],
+                cell: self.partition.cell(i),
+                learner: LearnerView {
+                    a_hat: &blk[2..2 + m],
+                    big_lambda: &blk[2 + m..2 + m + m * m],
+                    small_lambda: &blk[2 + m + m * m..],
+                },
+                measurement: self.truth.value(p),
+                neighbours: &neighbours,
+            };
+            let est = robot_rates(&ctx, &input, &mut self.ws, &mut dx[i * b..(i + 1) * b])
+                .map_err(|source| ControlError::Quadrature { robot: i, source })?;
+            self.f_matrices[i * m * m..(i + 1) * m * m].copy_from_slice(&self.ws.f_matrix);
+            self.consensus[i * m..(i + 1) * m].copy_from_slice(&self.ws.consensus);
+            self.estimates.push(est);
+        }
+        Ok(())
+    }
+}
+
+impl<S: SensoryFunction> Dynamics for AdaptiveSystem<S> {
+    fn dim(&self) -> usize {
+        self.robots() * block_len(self.basis.len())
+    }
+
+    fn derivative(&mut self, t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), ControlError> {
+        self.evaluate(t, x, dx)
+    }
+
+    /// The discrete projection: every `â_i(j)` below `a_min` is set to `a_min`; robots
+    /// outside Q are projected onto Q.
+    fn after_step(&mut self, x: &mut [f64]) {
+        let m = self.basis.len();
+        let a_min = self.gains.a_min();
+        for blk in x.chunks_exact_mut(block_len(m)) {
+            for a in &mut blk[2..2 + m] {
+                if *a < a_min {
+                    *a = a_min;
+                }
+            }
+            let p = Point::new(blk[0], blk[1]);
+            if !self.region.contains(p) {
+                let q = self.region.closest_point(p);
+                blk[0] = q.x;
+                blk[1] = q.y;
+                self.projections += 1;
+            }
+        }
+    }
+}
+
+/// The metrics of the adaptive run at one instant (sec. IV).
+#[derive(Debug, Clone, PartialEq)]
+pub struct AdaptiveMetrics {
+    /// `V = Σ_i (∫_{V_i} ½‖q − p_i‖² φ + ½ ã_iᵀ Γ⁻¹ ã_i)` (eq. 27), true φ.
+    pub lyapunov: f64,
+    /// `H(P)` with the true φ (eq. 1).
+    pub cost: f64,
+    /// Mean of the true `‖e_i‖ = ‖C_i − p_i‖` (eq. 4).
+    pub mean_true_error: f64,
+    /// Mean of the estimated `‖ê_i‖` (eq. 17).
+    pub mean_estimated_error: f64,
+    /// Mean of `‖ã_i‖ = ‖â_i − a‖` (eq. 15).
+    pub mean_parameter_error: f64,
+    /// `mineig(Λ_i)` per robot (eq. 34).
+    pub pe_eigenvalues: Vec<f64>,
+}
+
+impl AdaptiveMetrics {
+    /// `min_i mineig(Λ_i)`.
+    pub fn min_pe_eigenvalue(&self) -> f64 {
+        self.pe_eigenvalues
+            .iter()
+            .copied()
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    /// Robots whose `Λ_i` is positive definite to the threshold: `mineig(Λ_i) > threshold`.
+    pub fn pe_robots(&self, threshold: f64) -> usize {
+        self.pe_eigenvalues
+            .iter()
+            .filter(|&&e| e > threshold)
+            .count()
+    }
+}
+
+/// A validated adaptive run.
+pub struct AdaptiveSimulation<S: SensoryFunction> {
+    sys: AdaptiveSystem<S>,
+    method: AdaptiveIntegrator,
+    allow_unstable: bool,
+    stepper: Stepper,
+    state: Vec<f64>,
+    rates: Vec<f64>,
+    truth_parameters: Vec<f64>,
+    time: f64,
+    dt: f64,
+}
+
+impl<S: SensoryFunction> AdaptiveSimulation<S> {
+    /// Set up a run: robots at `positions`, every `â_i = a_min`, `Λ_i = 0`, `λ_i = 0`
+    /// (the paper's initial conditions), truth `truth` with true parameters
+    /// `truth_parameters` (used for the metrics only, never by the robots).
+    ///
+    /// # Errors
+    /// [`ControlError::LengthMismatch`], [`ControlError::NotPositive`],
+    /// [`ControlError::StepTooLarge`] (unless `allow_unstable`), [`ControlError::Geometry`].
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        region: ConvexPolygon,
+        positions: &[Point],
+        truth: S,
+        truth_parameters: Vec<f64>,
+        basis: BasisNetwork,
+        gains: AdaptationGains,
+        law: LadybugLaw,
+        rule: Rule,
+        method: AdaptiveIntegrator,
+        dt: f64,
+        allow_unstable: bool,
+    ) -> Result<Self, ControlError> {
+        let m = basis.len();
+        let n = positions.len();
+        if law.exploration_gains().len() != n {
+            return Err(ControlError::LengthMismatch {
+                name: "exploration gains",
+                got: law.exploration_gains().len(),
+                robots: n,
+            });
+        }
+        if gains.gain().len() != m {
+            return Err(ControlError::LengthMismatch {
+                name: "Gamma diagonal (one per basis function)",
+                got: gains.gain().len(),
+                robots: m,
+            });
+        }
+        if truth_parameters.len() != m {
+            return Err(ControlError::LengthMismatch {
+                name: "true parameters a",
+                got: truth_parameters.len(),
+                robots: m,
+            });
+        }
+        truth.check_positive_on(&region)?;
+        let integrator = match method {
+            AdaptiveIntegrator::SemiImplicitEuler => Integrator::Euler,
+            AdaptiveIntegrator::Explicit(i) => i,
+        };
+        integrator.check_step(dt, law.k(), law.max_exploration(), allow_unstable)?;
+        let b = block_len(m);
+        let mut state = vec![0.0; n * b];
+        for (blk, p) in state.chunks_exact_mut(b).zip(positions) {
+            blk[0] = p.x;
+            blk[1] = p.y;
+            blk[2..2 + m].fill(gains.a_min());
+        }
+        let mut sys = AdaptiveSystem {
+            region,
+            truth,
+            basis,
+            gains,
+            law,
+            rule,
+            dt: Some(dt),
+            partition: VoronoiPartition::default(),
+            positions: Vec::new(),
+            ws: RobotWorkspace::default(),
+            f_matrices: Vec::new(),
+            consensus: Vec::new(),
+            estimates: Vec::new(),
+            projections: 0,
+        };
+        let mut rates = vec![0.0; n * b];
+        sys.evaluate(0.0, &state, &mut rates)?;
+        Ok(Self {
+            sys,
+            method,
+            allow_unstable,
+            stepper: Stepper::new(integrator),
+            state,
+            rates,
+            truth_parameters,
+            time: 0.0,
+            dt,
+        })
+    }
+
+    /// One step of `dt`.
+    ///
+    /// # Errors
+    /// As the evaluation ([`ControlError::Geometry`], [`ControlError::Quadrature`]) and
+    /// [`ControlError::AdaptationStiff`] for an explicit step over the stiffness bound;
+    /// the state is unchanged on error.
+    pub fn step(&mut self) -> Result<(), ControlError> {
+        let mut x = self.state.clone();
+        match self.method {
+            AdaptiveIntegrator::Explicit(_) => {
+                if !self.allow_unstable {
+                    self.check_stiffness()?;
+                }
+                self.stepper
+                    .step(&mut self.sys, self.time, self.dt, &mut x)?;
+            }
+            AdaptiveIntegrator::SemiImplicitEuler => {
+                let mut rates = std::mem::take(&mut self.rates);
+                let result = self.sys.evaluate(self.time, &x, &mut rates);
+                if let Err(e) = result {
+                    self.rates = rates;
+                    return Err(e);
+                }
+                self.semi_implicit_update(&mut x, &rates);
+                self.rates = rates;
+                self.sys.after_step(&mut x);
+            }
+        }
+        self.state = x;
+        self.time += self.dt;
+        Ok(())
+    }
+
+    fn semi_implicit_update(&self, x: &mut [f64], rates: &[f64]) {
+        let m = self.sys.basis.len();
+        let b = block_len(m);
+        let dt = self.dt;
+        let g = &self.sys.gains;
+        for (i, (blk, r)) in x.chunks_exact_mut(b).zip(rates.chunks_exact(b)).enumerate() {
+            // Positions, Λ and λ: explicit Euler.
+            blk[0] += dt * r[0];
+            blk[1] += dt * r[1];
+            for c in 2 + m..b {
+                blk[c] += dt * r[c];
+            }
+            // â: (Γ⁻¹ + dt γ Λ⁺) â⁺ = Γ⁻¹ â + dt (−F â + γ λ⁺ − ζ cons).
+            let a = DVector::from_column_slice(&blk[2..2 + m]);
+            let big = DMatrix::from_row_slice(m, m, &blk[2 + m..2 + m + m * m]);
+            let small = DVector::from_column_slice(&blk[2 + m + m * m..]);
+            let f = DMatrix::from_row_slice(m, m, &self.sys.f_matrices[i * m * m..(i + 1) * m * m]);
+            let cons = DVector::from_column_slice(&self.sys.consensus[i * m..(i + 1) * m]);
+            let gamma_inv = DMatrix::from_diagonal(&DVector::from_iterator(
+                m,
+                g.gain().iter().map(|x| 1.0 / x),
+            ));
+            let lhs = &gamma_inv + &big * (dt * g.gamma());
+            let rhs =
+                &gamma_inv * &a + (-(&f * &a) + &small * g.gamma() - cons * g.consensus()) * dt;
+            let new_a = match lhs.clone().cholesky() {
+                Some(ch) => ch.solve(&rhs),
+                // Γ⁻¹ is positive definite and Λ⁺ positive semidefinite, so Cholesky only
+                // fails on rounding of a singular-looking Λ; fall back to LU.
+                None => lhs.lu().solve(&rhs).unwrap_or(a),
+            };
+            blk[2..2 + m].copy_from_slice(new_a.as_slice());
+        }
+    }
+
+    /// Check `dt < 2 / (γ λ_max(Γ) λ_max(Λ_i))` for every robot (explicit steps).
+    fn check_stiffness(&self) -> Result<(), ControlError> {
+        let m = self.sys.basis.len();
+        let b = block_len(m);
+        let g = &self.sys.gains;
+        let gmax = g.gain().iter().copied().fold(0.0, f64::max);
+        for (i, blk) in self.state.chunks_exact(b).enumerate() {
+            let big = &blk[2 + m..2 + m + m * m];
+            // Gershgorin's bound first (cheap, conservative), the exact eigenvalue if needed.
+            let gersh = (0..m)
+                .map(|j| big[j * m..(j + 1) * m].iter().map(|v| v.abs()).sum::<f64>())
+                .fold(0.0, f64::max);
+            let bound = 2.0 / (g.gamma() * gmax * gersh);
+            if self.dt < bound {
+                continue;
+            }
+            let lmax = SymmetricEigen::new(DMatrix::from_row_slice(m, m, big))
+                .eigenvalues
+                .max();
+            let bound = 2.0 / (g.gamma() * gmax * lmax);
+            if self.dt >= bound {
+                return Err(ControlError::AdaptationStiff {
+                    robot: i,
+                    dt: self.dt,
+                    bound,
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// Evaluate every robot's rates at the current state (as the next step would) and
+    /// return them, one block per robot (`[ṗ | â̇ | Λ̇ | λ̇]`).
+    ///
+    /// # Errors
+    /// As the evaluation.
+    pub fn evaluate(&mut self) -> Result<&[f64], ControlError> {
+        self.sys.evaluate(self.time, &self.state, &mut self.rates)?;
+        Ok(&self.rates)
+    }
+
+    /// Current time.
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// The flat state (one [`block_len`] block per robot).
+    pub fn state(&self) -> &[f64] {
+        &self.state
+    }
+
+    /// Replace the state (for tests and restarts). The length must match.
+    ///
+    /// # Errors
+    /// [`ControlError::LengthMismatch`].
+    pub fn set_state(&mut self, state: &[f64]) -> Result<(), ControlError> {
+        if state.len() != self.state.len() {
+            return Err(ControlError::LengthMismatch {
+                name: "state",
+                got: state.len(),
+                robots: self.state.len(),
+            });
+        }
+        self.state.copy_from_slice(state);
+        Ok(())
+    }
+
+    /// Current positions.
+    pub fn positions(&self) -> Vec<Point> {
+        self.state
+            .chunks_exact(block_len(self.sys.basis.len()))
+            .map(|b| Point::new(b[0], b[1]))
+            .collect()
+    }
+
+    /// Robot i's `â_i`, `Λ_i` (row-major) and `λ_i`.
+    pub fn learner(&self, i: usize) -> LearnerView<'_> {
+        let m = self.sys.basis.len();
+        let blk = &self.state[i * block_len(m)..(i + 1) * block_len(m)];
+        LearnerView {
+            a_hat: &blk[2..2 + m],
+            big_lambda: &blk[2 + m..2 + m + m * m],
+            small_lambda: &blk[2 + m + m * m..],
+        }
+    }
+
+    /// The system (estimates, partition, gains).
+    pub fn system(&self) -> &AdaptiveSystem<S> {
+        &self.sys
+    }
+
+    /// The metrics at the current state.
+    ///
+    /// # Errors
+    /// As the evaluation.
+    pub fn metrics(&mut self) -> Result<AdaptiveMetrics, ControlError> {
+        let mut rates = std::mem::take(&mut self.rates);
+        let result = self.sys.evaluate(self.time, &self.state, &mut rates);
+        self.rates = rates;
+        result?;
+        let m = self.sys.basis.len();
+        let n = self.sys.robots();
+        let mut cells = Vec::with_capacity(n);
+        let cost = network_coverage(
+            &self.sys.partition,
+            &self.sys.truth,
+            &self.sys.rule,
+            &mut cells,
+        )?;
+        let mut lyapunov = cost;
+        let mut param_err = 0.0;
+        let mut pe = Vec::with_capacity(n);
+        for i in 0..n {
+            let l = self.learner(i);
+            let mut q = 0.0;
+            let mut e2 = 0.0;
+            for j in 0..m {
+                let d = l.a_hat[j] - self.truth_parameters[j];
+                q += d * d / self.sys.gains.gain()[j];
+                e2 += d * d;
+            }
+            lyapunov += 0.5 * q;
+            param_err += e2.sqrt();
+            pe.push(
+                SymmetricEigen::new(DMatrix::from_row_slice(m, m, l.big_lambda))
+                    .eigenvalues
+                    .min(),
+            );
+        }
+        let est = self.sys.estimates();
+        Ok(AdaptiveMetrics {
+            lyapunov,
+            cost,
+            mean_true_error: cells.iter().map(|c| c.error.norm()).sum::<f64>() / n as f64,
+            mean_estimated_error: est.iter().map(|e| e.error_hat.norm()).sum::<f64>() / n as f64,
+            mean_parameter_error: param_err / n as f64,
+            pe_eigenvalues: pe,
+        })
+    }
+}

@@ -1,0 +1,220 @@
+//! One robot's adaptive update: a function of its own state, its own cell, its own
+//! measurement `φ(p_i)` and its Voronoi neighbours (their `â_j` and shared edge lengths,
+//! for consensus) — nothing else reaches it.
+
+use crate::AdaptationGains;
+use ladybug_control::{BasisNetwork, GainMatrix, effective_exploration_gain};
+use ladybug_geometry::{ConvexPolygon, Point, PolygonView, Vector};
+use ladybug_quadrature::{QuadratureError, Rule, integrate};
+
+/// Robot i's learner state as slices of the flat state: `â_i` (m), `Λ_i` (m × m,
+/// row-major) and `λ_i` (m) (eq. 19–20).
+#[derive(Debug, Clone, Copy)]
+pub struct LearnerView<'a> {
+    /// `â_i`.
+    pub a_hat: &'a [f64],
+    /// `Λ_i = ∫ w K_i K_iᵀ dτ`, row-major.
+    pub big_lambda: &'a [f64],
+    /// `λ_i = ∫ w K_i φ_i dτ`.
+    pub small_lambda: &'a [f64],
+}
+
+/// What robot i hears from a Voronoi neighbour j.
+#[derive(Debug, Clone, Copy)]
+pub struct Neighbour<'a> {
+    /// j.
+    pub index: usize,
+    /// `â_j` (for the consensus term).
+    pub a_hat: &'a [f64],
+    /// `l_ij`, the length of the shared cell edge (the consensus weight).
+    pub shared_edge: f64,
+}
+
+/// Everything robot i's update may use.
+#[derive(Debug, Clone, Copy)]
+pub struct AdaptiveRobotInput<'a> {
+    /// Time t.
+    pub time: f64,
+    /// `p_i`.
+    pub position: Point,
+    /// `f_i`.
+    pub exploration_gain: f64,
+    /// `V_i`.
+    pub cell: PolygonView<'a>,
+    /// Own learner state.
+    pub learner: LearnerView<'a>,
+    /// The measurement `φ(p_i)` (Assumption 2).
+    pub measurement: f64,
+    /// The Voronoi neighbours.
+    pub neighbours: &'a [Neighbour<'a>],
+}
+
+/// The fixed, shared parts of the law.
+#[derive(Debug, Clone, Copy)]
+pub struct AdaptiveContext<'a> {
+    /// Q.
+    pub region: &'a ConvexPolygon,
+    /// `K(q)`.
+    pub basis: &'a BasisNetwork,
+    /// γ, Γ, a_min, w, ζ.
+    pub gains: &'a AdaptationGains,
+    /// Control gain k.
+    pub k: f64,
+    /// Cell integrals' rule.
+    pub rule: &'a Rule,
+    /// Step for the discrete boundary rule.
+    pub dt: Option<f64>,
+}
+
+/// Scratch buffers reused across calls (nothing is allocated per quadrature point, nor
+/// per call once warm). After a call it also holds `F_i` and the consensus sum, which the
+/// semi-implicit step reads.
+#[derive(Debug, Default, Clone)]
+pub struct RobotWorkspace {
+    basis_values: Vec<f64>,
+    acc: Vec<f64>,
+    /// `F_i` (m × m, row-major) of the last call (eq. 21).
+    pub f_matrix: Vec<f64>,
+    /// `Σ_j l_ij (â_i − â_j)` of the last call.
+    pub consensus: Vec<f64>,
+    /// `â̇_pre` of the last call (eq. 22, with the consensus term).
+    pub a_pre_rate: Vec<f64>,
+}
+
+/// Robot i's estimated quantities and control.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RobotEstimates {
+    /// `M̂_i = ∫_{V_i} φ̂_i` (eq. 14).
+    pub mass_hat: f64,
+    /// `Ĉ_i = L̂_i / M̂_i` (eq. 14).
+    pub centroid_hat: Point,
+    /// `ê_i = Ĉ_i − p_i` (eq. 17).
+    pub error_hat: Vector,
+    /// `u_i = K ê_i` (eq. 18).
+    pub velocity: Vector,
+    /// The exploration gain used (0 under the boundary rule).
+    pub effective_gain: f64,
+    /// `w(t)`.
+    pub weight: f64,
+}
+
+/// Block length of one robot in the flat state: `[p (2) | â (m) | Λ (m²) | λ (m)]`.
+pub fn block_len(m: usize) -> usize {
+    2 + m + m * m + m
+}
+
+/// Robot i's rates, written into `out` with the state block layout
+/// `[ṗ (2) | â̇ (m) | Λ̇ (m²) | λ̇ (m)]`:
+///
+/// - `ṗ_i = u_i = K ê_i` (eq. 18) with the boundary rule;
+/// - `Λ̇_i = w K_i K_iᵀ`, `λ̇_i = w K_i φ_i` (eq. 19–20), `K_i = K(p_i)`, `φ_i` measured;
+/// - `â̇_pre = −F_i â_i − γ (Λ_i â_i − λ_i) − ζ Σ_j l_ij (â_i − â_j)` (eq. 22, consensus
+///   optional), `F_i = (∫ K (q − p_i)ᵀ) K (∫ (q − p_i) Kᵀ) / M̂_i` (eq. 21, the full
+///   non-symmetric gain matrix K of the control actually applied);
+/// - `â̇_i = Γ (â̇_pre − I_proj â̇_pre)` (eq. 23, with the time derivative the proof
+///   needs), `I_proj(j) = 1` exactly when `â_i(j) ≤ a_min` and `â̇_pre(j) < 0` (eq. 24).
+///
+/// # Errors
+/// [`QuadratureError`] when the estimated mass is not positive or an integral fails.
+///
+/// # Panics
+/// If the slices do not match the basis size m.
+pub fn robot_rates(
+    ctx: &AdaptiveContext<'_>,
+    input: &AdaptiveRobotInput<'_>,
+    ws: &mut RobotWorkspace,
+    out: &mut [f64],
+) -> Result<RobotEstimates, QuadratureError> {
+    let m = ctx.basis.len();
+    let l = input.learner;
+    assert_eq!(l.a_hat.len(), m);
+    assert_eq!(l.big_lambda.len(), m * m);
+    assert_eq!(l.small_lambda.len(), m);
+    assert_eq!(out.len(), block_len(m));
+    let p = input.position;
+    // One pass: M̂, ∫(q−p)φ̂ and A = ∫ K(q)(q−p)ᵀ (m × 2), from one basis evaluation per point.
+    ws.basis_values.resize(m, 0.0);
+    ws.acc.resize(3 + 2 * m, 0.0);
+    let (kbuf, acc) = (&mut ws.basis_values, &mut ws.acc);
+    let basis = ctx.basis;
+    integrate(input.cell, ctx.rule, acc, |q, w, o: &mut [f64]| {
+        basis.fill(q, kbuf);
+        let phi_hat: f64 = kbuf.iter().zip(l.a_hat).map(|(k, a)| k * a).sum();
+        let d = q - p;
+        o[0] += w * phi_hat;
+        o[1] += w * phi_hat * d.x;
+        o[2] += w * phi_hat * d.y;
+        for (j, kj) in kbuf.iter().enumerate() {
+            o[3 + 2 * j] += w * kj * d.x;
+            o[4 + 2 * j] += w * kj * d.y;
+        }
+    })?;
+    let mass_hat = acc[0];
+    if !(mass_hat.is_finite() && mass_hat > 0.0) {
+        return Err(QuadratureError::NonPositiveMass { mass: mass_hat });
+    }
+    let error_hat = Vector::new(acc[1], acc[2]) / mass_hat;
+    let gain = GainMatrix {
+        k: ctx.k,
+        f: input.exploration_gain,
+    };
+    let f_eff = effective_exploration_gain(ctx.region, p, error_hat, gain, ctx.dt);
+    let kg = GainMatrix { k: ctx.k, f: f_eff };
+    let u = kg.apply(error_hat);
+    // F = A K Aᵀ / M̂: row j of A K is (A_j0, A_j1) K.
+    ws.f_matrix.resize(m * m, 0.0);
+    for j in 0..m {
+        let (a0, a1) = (acc[3 + 2 * j], acc[4 + 2 * j]);
+        let b = Vector::new(a0 * kg.k + a1 * kg.f, -a0 * kg.f + a1 * kg.k);
+        for c in 0..m {
+            ws.f_matrix[j * m + c] = (b.x * acc[3 + 2 * c] + b.y * acc[4 + 2 * c]) / mass_hat;
+        }
+    }
+    // Consensus Σ_j l_ij (â_i − â_j).
+    ws.consensus.clear();
+    ws.consensus.resize(m, 0.0);
+    for nb in input.neighbours {
+        for (c, (ai, aj)) in ws.consensus.iter_mut().zip(l.a_hat.iter().zip(nb.a_hat)) {
+            *c += nb.shared_edge * (ai - aj);
+        }
+    }
+    let g = ctx.gains;
+    ws.a_pre_rate.resize(m, 0.0);
+    for j in 0..m {
+        let mut fa = 0.0;
+        let mut la = 0.0;
+        for c in 0..m {
+            fa += ws.f_matrix[j * m + c] * l.a_hat[c];
+            la += l.big_lambda[j * m + c] * l.a_hat[c];
+        }
+        ws.a_pre_rate[j] =
+            -fa - g.gamma() * (la - l.small_lambda[j]) - g.consensus() * ws.consensus[j];
+    }
+    let weight = g.weight().weight(input.time, u);
+    ctx.basis.fill(p, &mut ws.basis_values);
+    let kp = &ws.basis_values;
+    out[0] = u.x;
+    out[1] = u.y;
+    let (a_rate, rest) = out[2..].split_at_mut(m);
+    let (big_rate, small_rate) = rest.split_at_mut(m * m);
+    for j in 0..m {
+        let pre = ws.a_pre_rate[j];
+        let frozen = l.a_hat[j] <= g.a_min() && pre < 0.0;
+        a_rate[j] = if frozen { 0.0 } else { g.gain()[j] * pre };
+        small_rate[j] = weight * kp[j] * input.measurement;
+        // One triangle, mirrored: Λ̇ (and so Λ) is exactly symmetric.
+        for c in j..m {
+            let v = weight * kp[j] * kp[c];
+            big_rate[j * m + c] = v;
+            big_rate[c * m + j] = v;
+        }
+    }
+    Ok(RobotEstimates {
+        mass_hat,
+        centroid_hat: p + error_hat,
+        error_hat,
+        velocity: u,
+        effective_gain: f_eff,
+        weight,
+    })
+}

@@ -1,0 +1,423 @@
+//! Property tests of the adaptive ladybug controller (paper sec. IV): the projection, the
+//! data integrals, the Lyapunov function (Theorem 2), invariance of Q, decentralisation,
+//! consensus, and parameter convergence under persistent excitation (Corollary 1).
+
+use ladybug_adaptation::{
+    AdaptationGains, AdaptiveIntegrator, AdaptiveSimulation, DataWeight, block_len,
+};
+use ladybug_control::{BasisDensity, BasisNetwork, ControlError, Integrator, LadybugLaw};
+use ladybug_geometry::{ConvexPolygon, Point};
+use ladybug_quadrature::Rule;
+use ladybug_testkit::strategies::{config, point_in};
+use nalgebra::{DMatrix, SymmetricEigen};
+use proptest::prelude::*;
+
+/// A small matching network on the unit square: constant + 2×2 Gaussians (m = 5).
+fn small_network() -> BasisNetwork {
+    BasisNetwork::grid(&ConvexPolygon::unit_square(), 2, 2, 0.3, true).unwrap()
+}
+
+fn starts(n: usize, seed: u64) -> Vec<Point> {
+    let q = ConvexPolygon::unit_square();
+    let mut s = seed | 1;
+    let mut next = || {
+        s ^= s << 13;
+        s ^= s >> 7;
+        s ^= s << 17;
+        (s >> 11) as f64 / (1u64 << 53) as f64
+    };
+    (0..n)
+        .map(|_| point_in(&q, next(), next(), next()))
+        .collect()
+}
+
+#[allow(clippy::too_many_arguments)]
+fn sim(
+    n: usize,
+    seed: u64,
+    a: &[f64],
+    gains: AdaptationGains,
+    f: f64,
+    method: AdaptiveIntegrator,
+    dt: f64,
+    rule: Rule,
+) -> Result<AdaptiveSimulation<BasisDensity>, ControlError> {
+    let k = small_network();
+    let truth = k.with_parameters(a.to_vec(), gains.a_min())?;
+    let law = LadybugLaw::ladybug(1.0, f, n, seed)?;
+    AdaptiveSimulation::new(
+        ConvexPolygon::unit_square(),
+        &starts(n, seed),
+        truth,
+        a.to_vec(),
+        k,
+        gains,
+        law,
+        rule,
+        method,
+        dt,
+        false,
+    )
+}
+
+fn lambda_mat(s: &AdaptiveSimulation<BasisDensity>, i: usize, m: usize) -> DMatrix<f64> {
+    DMatrix::from_row_slice(m, m, s.learner(i).big_lambda)
+}
+
+fn params() -> impl Strategy<Value = Vec<f64>> {
+    proptest::collection::vec(0.1f64..20.0, 5)
+}
+
+proptest! {
+    #![proptest_config(config(24, 0x6164_6170_0001, "proptest-regressions/adaptive.txt"))]
+
+    /// Every â_i(j) ≥ a_min after every step, for arbitrary gains and an adversarial state
+    /// (huge Λ, λ = 0: the law drives â towards zero as hard as it can).
+    #[test]
+    fn projection_keeps_estimates_above_a_min(
+        a in params(), gamma in 0.1f64..1e3, g in proptest::collection::vec(0.01f64..10.0, 5),
+        lam in 1.0f64..1e6, seed in any::<u64>(), semi in any::<bool>(), dt in 0.001f64..0.01
+    ) {
+        let gains = AdaptationGains::new(gamma, g, 0.1, DataWeight::SpeedSquared, 0.0).unwrap();
+        let method = if semi { AdaptiveIntegrator::SemiImplicitEuler } else { AdaptiveIntegrator::Explicit(Integrator::Euler) };
+        let k = small_network();
+        let truth = k.with_parameters(a.clone(), 0.1).unwrap();
+        let law = LadybugLaw::ladybug(1.0, 5.0, 4, seed).unwrap();
+        // Explicit steps are allowed to be unstable here: the projection must hold anyway.
+        let mut s = AdaptiveSimulation::new(ConvexPolygon::unit_square(), &starts(4, seed), truth, a, k, gains, law,
+            Rule::default(), method, dt, !semi).unwrap();
+        let m = 5;
+        let b = block_len(m);
+        let mut x = s.state().to_vec();
+        for blk in x.chunks_exact_mut(b) {
+            for (j, v) in blk[2..2 + m].iter_mut().enumerate() { *v = 0.1 + j as f64; }
+            for j in 0..m { blk[2 + m + j * m + j] = lam; }
+            blk[2 + m + m * m..].fill(0.0);
+        }
+        s.set_state(&x).unwrap();
+        for _ in 0..20 {
+            if s.step().is_err() { break; } // an unstable explicit run may blow up the cells
+            for i in 0..4 {
+                for &v in s.learner(i).a_hat {
+                    prop_assert!(v >= 0.1, "a_hat = {} < a_min", v);
+                }
+            }
+        }
+    }
+
+    /// Λ_i stays exactly symmetric, positive semidefinite, and never decreases in the
+    /// Loewner order; with noiseless sensing λ_i = Λ_i a (eq. 19–20), for Euler, RK4 and
+    /// the semi-implicit step.
+    #[test]
+    fn data_integrals_are_consistent(a in params(), seed in any::<u64>(), which in 0usize..3) {
+        let method = [AdaptiveIntegrator::SemiImplicitEuler, AdaptiveIntegrator::Explicit(Integrator::Euler), AdaptiveIntegrator::Explicit(Integrator::Rk4)][which];
+        let mut s = sim(5, seed, &a, AdaptationGains::new(5.0, vec![1.0; 5], 0.1, DataWeight::SpeedSquared, 0.0).unwrap(), 5.0, method, 0.005, Rule::default()).unwrap();
+        let m = 5;
+        let mut prev: Vec<DMatrix<f64>> = (0..5).map(|i| lambda_mat(&s, i, m)).collect();
+        for _ in 0..40 {
+            s.step().unwrap();
+            for (i, p) in prev.iter_mut().enumerate() {
+                let l = lambda_mat(&s, i, m);
+                prop_assert_eq!(l.transpose(), l.clone());
+                let scale = l.trace().max(1e-300);
+                // Rounding of the accumulated sums: a few ulps of the trace.
+                let tol = 64.0 * f64::EPSILON * scale;
+                prop_assert!(SymmetricEigen::new(l.clone()).eigenvalues.min() >= -tol);
+                prop_assert!(SymmetricEigen::new(&l - &*p).eigenvalues.min() >= -tol, "Λ decreased");
+                // λ = Λ a: both accumulate w K (Kᵀ a) vs w K φ with φ = Kᵀ a evaluated
+                // separately; each term differs by rounding only.
+                let lv = s.learner(i).small_lambda;
+                for j in 0..m {
+                    let la: f64 = (0..m).map(|c| l[(j, c)] * a[c]).sum();
+                    let mag: f64 = (0..m).map(|c| l[(j, c)].abs() * a[c]).sum::<f64>();
+                    prop_assert!((lv[j] - la).abs() <= 1e-12 * mag.max(1e-300), "λ {} vs Λa {}", lv[j], la);
+                }
+                *p = l;
+            }
+        }
+    }
+
+    /// Robots stay in Q, the exploration term drops out of ê·u (ê^T K ê = k‖ê‖²), and V
+    /// (eq. 27) is non-increasing along trajectories with a small step.
+    #[test]
+    fn lyapunov_decreases_and_robots_stay_in_q(a in params(), seed in any::<u64>(), f in prop_oneof![Just(0.0), 1.0f64..20.0]) {
+        let gains = AdaptationGains::new(5.0, vec![1.0; 5], 0.1, DataWeight::SpeedSquared, 0.0).unwrap();
+        let dt = 0.05 * Integrator::Euler.max_stable_step(1.0, f).min(1.0);
+        let mut s = sim(5, seed, &a, gains, f, AdaptiveIntegrator::SemiImplicitEuler, dt, Rule::Triangle { degree: 20 }).unwrap();
+        let q = ConvexPolygon::unit_square();
+        let mut v_prev = s.metrics().unwrap().lyapunov;
+        for step in 0..60 {
+            s.step().unwrap();
+            for p in s.positions() { prop_assert!(q.contains(p)); }
+            let met = s.metrics().unwrap();
+            for e in s.system().estimates() {
+                let ku = e.error_hat.dot(&e.velocity);
+                prop_assert!((ku - e.error_hat.norm_squared()).abs() <= 16.0 * f64::EPSILON * (1.0 + f) * e.error_hat.norm_squared());
+            }
+            // V̇ ≤ 0 in continuous time (eq. 29). A step of dt changes V by dt V̇ + O(dt²);
+            // dt is 1/20 of the stability bound, and the degree-20 rule's error in H is
+            // ~1e-12 relative (docs/quadrature.md); 1e-9 V of slack covers both.
+            prop_assert!(met.lyapunov <= v_prev * (1.0 + 1e-9), "step {}: V rose from {} to {}", step, v_prev, met.lyapunov);
+            v_prev = met.lyapunov;
+        }
+        prop_assert_eq!(s.system().projections(), 0);
+    }
+}
+
+/// With the consensus term on, the contributions Σ_j l_ij (â_i − â_j) sum to zero over
+/// the network (l_ij = l_ji), and turning it on does not break the projection.
+#[test]
+fn consensus_sums_to_zero() {
+    let a = vec![0.5, 3.0, 0.2, 0.2, 3.0];
+    let gains =
+        AdaptationGains::new(5.0, vec![1.0; 5], 0.1, DataWeight::SpeedSquared, 2.0).unwrap();
+    let mut s = sim(
+        12,
+        5,
+        &a,
+        gains,
+        5.0,
+        AdaptiveIntegrator::SemiImplicitEuler,
+        0.005,
+        Rule::default(),
+    )
+    .unwrap();
+    for _ in 0..30 {
+        s.step().unwrap();
+    }
+    s.evaluate().unwrap();
+    let c = s.system().consensus_terms();
+    let m = 5;
+    let mut total = vec![0.0; m];
+    let mut mag = 0.0;
+    for i in 0..12 {
+        for j in 0..m {
+            total[j] += c[i * m + j];
+            mag += c[i * m + j].abs();
+        }
+    }
+    assert!(
+        mag > 0.0,
+        "consensus terms are all zero: the test would be vacuous"
+    );
+    for t in total {
+        // l_ij and l_ji are the same bisector segment computed from either cell: equal to
+        // ~1e-15 of the scale, so the sum cancels to ~1e-13 of the magnitudes.
+        assert!(t.abs() <= 1e-12 * mag, "sum {t:e} vs magnitude {mag:e}");
+    }
+}
+
+/// Robot i's update depends only on its own state, cell, measurement and neighbours:
+/// changing a non-neighbour's learner state (with consensus on) leaves it bit-identical,
+/// changing a neighbour's does not.
+#[test]
+fn update_is_decentralised() {
+    let a = vec![0.5, 3.0, 0.2, 0.2, 3.0];
+    let gains =
+        AdaptationGains::new(5.0, vec![1.0; 5], 0.1, DataWeight::SpeedSquared, 1.0).unwrap();
+    let mut s = sim(
+        12,
+        9,
+        &a,
+        gains,
+        5.0,
+        AdaptiveIntegrator::SemiImplicitEuler,
+        0.005,
+        Rule::default(),
+    )
+    .unwrap();
+    for _ in 0..20 {
+        s.step().unwrap();
+    }
+    let m = 5;
+    let b = block_len(m);
+    let before = s.evaluate().unwrap().to_vec();
+    let i = 0;
+    let nbrs = s.system().partition().neighbors(i).to_vec();
+    let far = (1..12)
+        .find(|j| !nbrs.contains(j))
+        .expect("12 robots: some are not neighbours of robot 0");
+    let near = nbrs[0];
+    for (j, should_change) in [(far, false), (near, true)] {
+        let mut x = s.state().to_vec();
+        for v in &mut x[j * b + 2..(j + 1) * b] {
+            *v = *v * 1.5 + 0.3; // a different â_j, Λ_j, λ_j (positions unchanged)
+        }
+        let saved = s.state().to_vec();
+        s.set_state(&x).unwrap();
+        let after = s.evaluate().unwrap().to_vec();
+        let same = before[i * b..(i + 1) * b] == after[i * b..(i + 1) * b];
+        assert_eq!(
+            !same, should_change,
+            "robot {j} (neighbour: {should_change}) changed robot 0's update: {}",
+            !same
+        );
+        s.set_state(&saved).unwrap();
+    }
+}
+
+/// The explicit adaptation step is refused above `2 / (γ λ_max(Γ) λ_max(Λ))`; the
+/// semi-implicit step is stable there (its estimates stay bounded).
+#[test]
+fn stiff_adaptation_term() {
+    let a = vec![0.5, 3.0, 0.2, 0.2, 3.0];
+    let gains =
+        || AdaptationGains::new(50.0, vec![1.0; 5], 0.1, DataWeight::Constant(1.0), 0.0).unwrap();
+    let m = 5;
+    let b = block_len(m);
+    let stiffen = |s: &mut AdaptiveSimulation<BasisDensity>| {
+        let mut x = s.state().to_vec();
+        for blk in x.chunks_exact_mut(b) {
+            for j in 0..m {
+                blk[2 + m + j * m + j] = 100.0;
+            }
+            // λ consistent with a (noiseless): λ = Λ a.
+            for j in 0..m {
+                blk[2 + m + m * m + j] = 100.0 * a[j];
+            }
+        }
+        s.set_state(&x).unwrap();
+    };
+    // λ_max(Λ) >= 100, γ = 50: the explicit bound is <= 4e-4, dt = 0.01 is far above.
+    let mut explicit = sim(
+        4,
+        3,
+        &a,
+        gains(),
+        0.0,
+        AdaptiveIntegrator::Explicit(Integrator::Euler),
+        0.01,
+        Rule::default(),
+    )
+    .unwrap();
+    stiffen(&mut explicit);
+    assert!(matches!(
+        explicit.step(),
+        Err(ControlError::AdaptationStiff { .. })
+    ));
+    let mut semi = sim(
+        4,
+        3,
+        &a,
+        gains(),
+        0.0,
+        AdaptiveIntegrator::SemiImplicitEuler,
+        0.01,
+        Rule::default(),
+    )
+    .unwrap();
+    stiffen(&mut semi);
+    for _ in 0..200 {
+        semi.step().unwrap();
+    }
+    // With Λ ≈ 100 I + data and λ = Λ a, the implicit term pulls â to a: bounded, and close.
+    let err = semi.metrics().unwrap().mean_parameter_error;
+    assert!(
+        err.is_finite() && err < 0.5,
+        "semi-implicit parameter error {err}"
+    );
+}
+
+/// Corollary 1: with persistently exciting trajectories (mineig Λ_i > 0 for every robot)
+/// the estimates converge to the true parameters, at the rate the proof predicts.
+///
+/// Once the robots have settled (ê → 0) the data stop (w = ‖ṗ‖² → 0) and Λ_i freezes;
+/// then `d/dt ½‖ã_i‖² = −ã_iᵀF_i â_i − γ ã_iᵀΛ_iã_i ≤ −γ λ_min(Λ_i)‖ã_i‖² + O(‖ê‖)` (Γ = I),
+/// so `‖ã_i‖` decays at least like `exp(−γ λ_min t)`. The test asks for half that rate
+/// over t ∈ [20, 120] (margin for the F_i coupling and for averaging norms over robots).
+/// Measured on this instance: λ_min = 6.4e-4, ‖ã‖ falls 1.24 → 0.22 (predicted bound at
+/// the full rate: × 0.28; asked: × 0.53).
+#[test]
+fn persistent_excitation_gives_parameter_convergence() {
+    let a = vec![0.5, 3.0, 0.2, 0.2, 3.0];
+    let gamma = 20.0;
+    let gains =
+        AdaptationGains::new(gamma, vec![1.0; 5], 0.1, DataWeight::SpeedSquared, 0.0).unwrap();
+    // The ladybug law spirals every robot around its cell (f = 10): rich trajectories.
+    let mut s = sim(
+        4,
+        21,
+        &a,
+        gains,
+        10.0,
+        AdaptiveIntegrator::SemiImplicitEuler,
+        0.01,
+        Rule::default(),
+    )
+    .unwrap();
+    let initial = s.metrics().unwrap().mean_parameter_error;
+    for _ in 0..2000 {
+        s.step().unwrap();
+    }
+    let at20 = s.metrics().unwrap();
+    let lmin = at20.min_pe_eigenvalue();
+    assert!(lmin > 0.0, "PE not reached: {:?}", at20.pe_eigenvalues);
+    assert!(at20.mean_parameter_error < initial);
+    let mut prev = at20.mean_parameter_error;
+    for _ in 0..10 {
+        for _ in 0..1000 {
+            s.step().unwrap();
+        }
+        let e = s.metrics().unwrap().mean_parameter_error;
+        assert!(e < prev, "parameter error rose from {prev} to {e}");
+        prev = e;
+    }
+    let bound = at20.mean_parameter_error * (-0.5 * gamma * lmin * 100.0).exp();
+    assert!(
+        prev <= bound,
+        "parameter error {prev} at t = 120 above the rate bound {bound} (lambda_min {lmin:e})"
+    );
+}
+
+proptest! {
+    #![proptest_config(config(16, 0x6164_6170_0002, "proptest-regressions/adaptive-rate.txt"))]
+
+    /// Eq. 29 exactly: along the vector field, `dV/dt = −Σ_i [M̂_i k ‖ê_i‖² + γ ã_iᵀ Λ_i ã_i]`
+    /// (noiseless sensing, no component at a_min, no consensus), checked by a central
+    /// finite difference of V. This is the identity in which `−ãᵀFâ` cancels the cross
+    /// term `ãᵀ A K ê` of dH/dt: a transposed or symmetrised F breaks it.
+    #[test]
+    fn lyapunov_rate_matches_eq_29(a in params(), seed in any::<u64>(), f in 1.0f64..20.0, warm in 50usize..200) {
+        let m = 5;
+        let b = block_len(m);
+        let gains = AdaptationGains::new(5.0, vec![1.0; 5], 0.1, DataWeight::SpeedSquared, 0.0).unwrap();
+        // The same high-degree rule for the robots' estimates and for the metric's H, so
+        // that both sides are integrated to ~1e-12.
+        let rule = Rule::Triangle { degree: 20 };
+        let mut s = sim(5, seed, &a, gains, f, AdaptiveIntegrator::SemiImplicitEuler, 0.005, rule).unwrap();
+        for _ in 0..warm { s.step().unwrap(); }
+        // Move every estimate well above a_min (I_proj = 0) but keep λ = Λ a.
+        let mut x = s.state().to_vec();
+        for (i, blk) in x.chunks_exact_mut(b).enumerate() {
+            for (j, v) in blk[2..2 + m].iter_mut().enumerate() { *v = a[j] + 0.5 + 0.1 * ((i + j) % 3) as f64; }
+        }
+        s.set_state(&x).unwrap();
+        let r = s.evaluate().unwrap().to_vec();
+        let est = s.system().estimates().to_vec();
+        let mut predicted = 0.0;
+        let mut scale = 0.0;
+        for (i, e) in est.iter().enumerate() {
+            let l = s.learner(i);
+            let at: Vec<f64> = (0..m).map(|j| l.a_hat[j] - a[j]).collect();
+            let mut quad = 0.0;
+            for j in 0..m { for c in 0..m { quad += at[j] * l.big_lambda[j * m + c] * at[c]; } }
+            predicted -= e.mass_hat * e.error_hat.norm_squared() + 5.0 * quad;
+            // Magnitude of the terms that cancel (control and parameter parts).
+            scale += e.mass_hat * e.error_hat.norm() * e.velocity.norm() + 5.0 * quad.abs()
+                + at.iter().zip(&r[i * b + 2..i * b + 2 + m]).map(|(x, y)| (x * y).abs()).sum::<f64>();
+        }
+        let rmax = r.iter().fold(0.0f64, |acc, v| acc.max(v.abs()));
+        let h = 1e-6 / rmax;
+        let v_at = |s: &mut AdaptiveSimulation<BasisDensity>, t: f64| {
+            let moved: Vec<f64> = x.iter().zip(&r).map(|(xi, ri)| xi + t * ri).collect();
+            s.set_state(&moved).unwrap();
+            s.metrics().unwrap().lyapunov
+        };
+        let (vp, vm) = (v_at(&mut s, h), v_at(&mut s, -h));
+        let fd = (vp - vm) / (2.0 * h);
+        // Central difference: truncation O(h²) and rounding ε V / h ≈ 1e-16 · 10 / 1e-6 = 1e-9
+        // of the rates; quadrature 1e-12. Measured: at most 4.4e-9 of the scale of the
+        // cancelling terms. 1e-7 leaves 20× margin; F with K transposed misses by 4.5e-6.
+        prop_assert!((fd - predicted).abs() <= 1e-7 * scale, "dV/dt: fd {} vs eq. 29 {} (scale {})", fd, predicted, scale);
+    }
+}
