@@ -1,0 +1,139 @@
+//! The explored-area metric (sec. IV-B, Fig. 9(b)): Q's bounding box divided into a 50 × 50
+//! grid; a square counts as visited by robot i when i's path passes through it.
+
+use ladybug_geometry::{ConvexPolygon, Point};
+
+/// Grid resolution per side.
+pub const EXPLORE_GRID: usize = 50;
+
+/// Per-robot visited squares of the 50 × 50 grid.
+#[derive(Debug, Clone)]
+pub struct Explored {
+    origin: Point,
+    cell: (f64, f64),
+    in_region: Vec<bool>,
+    region_cells: usize,
+    visited: Vec<Vec<bool>>,
+    counts: Vec<usize>,
+}
+
+impl Explored {
+    /// The grid over `region`'s bounding box, with each robot's starting square visited.
+    /// Only squares whose centre lies in Q count (for the unit square: all 2500).
+    pub fn new(region: &ConvexPolygon, start: &[Point]) -> Self {
+        let (lo, hi) = region.bounding_box();
+        let cell = (
+            (hi.x - lo.x) / EXPLORE_GRID as f64,
+            (hi.y - lo.y) / EXPLORE_GRID as f64,
+        );
+        let mut in_region = vec![false; EXPLORE_GRID * EXPLORE_GRID];
+        for j in 0..EXPLORE_GRID {
+            for i in 0..EXPLORE_GRID {
+                let c = Point::new(
+                    lo.x + (i as f64 + 0.5) * cell.0,
+                    lo.y + (j as f64 + 0.5) * cell.1,
+                );
+                in_region[j * EXPLORE_GRID + i] = region.contains(c);
+            }
+        }
+        let region_cells = in_region.iter().filter(|&&b| b).count().max(1);
+        let mut e = Self {
+            origin: lo,
+            cell,
+            in_region,
+            region_cells,
+            visited: vec![vec![false; EXPLORE_GRID * EXPLORE_GRID]; start.len()],
+            counts: vec![0; start.len()],
+        };
+        for (i, &p) in start.iter().enumerate() {
+            let c = e.index(p);
+            e.mark(i, c.0, c.1);
+        }
+        e
+    }
+
+    fn index(&self, p: Point) -> (usize, usize) {
+        let fx = ((p.x - self.origin.x) / self.cell.0).floor().max(0.0) as usize;
+        let fy = ((p.y - self.origin.y) / self.cell.1).floor().max(0.0) as usize;
+        (fx.min(EXPLORE_GRID - 1), fy.min(EXPLORE_GRID - 1))
+    }
+
+    fn mark(&mut self, robot: usize, i: usize, j: usize) {
+        let k = j * EXPLORE_GRID + i;
+        if !self.visited[robot][k] {
+            self.visited[robot][k] = true;
+            if self.in_region[k] {
+                self.counts[robot] += 1;
+            }
+        }
+    }
+
+    /// Mark every square the segment `a → b` of robot `robot`'s path passes through
+    /// (grid traversal of Amanatides and Woo: exact for a straight segment).
+    pub fn add_segment(&mut self, robot: usize, a: Point, b: Point) {
+        let (mut i, mut j) = self.index(a);
+        let (ie, je) = self.index(b);
+        self.mark(robot, i, j);
+        let d = b - a;
+        let step_i: isize = if d.x > 0.0 { 1 } else { -1 };
+        let step_j: isize = if d.y > 0.0 { 1 } else { -1 };
+        // Parameter t in [0, 1] at which the segment crosses the next vertical / horizontal line.
+        let next_x = |i: usize| {
+            self.origin.x + (i as f64 + if step_i > 0 { 1.0 } else { 0.0 }) * self.cell.0
+        };
+        let next_y = |j: usize| {
+            self.origin.y + (j as f64 + if step_j > 0 { 1.0 } else { 0.0 }) * self.cell.1
+        };
+        let mut t_x = if d.x == 0.0 {
+            f64::INFINITY
+        } else {
+            (next_x(i) - a.x) / d.x
+        };
+        let mut t_y = if d.y == 0.0 {
+            f64::INFINITY
+        } else {
+            (next_y(j) - a.y) / d.y
+        };
+        let dt_x = if d.x == 0.0 {
+            f64::INFINITY
+        } else {
+            self.cell.0 / d.x.abs()
+        };
+        let dt_y = if d.y == 0.0 {
+            f64::INFINITY
+        } else {
+            self.cell.1 / d.y.abs()
+        };
+        let mut guard = 4 * EXPLORE_GRID;
+        while (i, j) != (ie, je) && guard > 0 {
+            guard -= 1;
+            if t_x < t_y {
+                if t_x > 1.0 {
+                    break;
+                }
+                i = (i as isize + step_i).clamp(0, EXPLORE_GRID as isize - 1) as usize;
+                t_x += dt_x;
+            } else {
+                if t_y > 1.0 {
+                    break;
+                }
+                j = (j as isize + step_j).clamp(0, EXPLORE_GRID as isize - 1) as usize;
+                t_y += dt_y;
+            }
+            self.mark(robot, i, j);
+        }
+        self.mark(robot, ie, je);
+    }
+
+    /// Fraction of Q's squares robot i has visited.
+    pub fn fraction(&self, robot: usize) -> f64 {
+        self.counts[robot] as f64 / self.region_cells as f64
+    }
+
+    /// `min_i` of [`Explored::fraction`].
+    pub fn min_fraction(&self) -> f64 {
+        (0..self.counts.len())
+            .map(|i| self.fraction(i))
+            .fold(f64::INFINITY, f64::min)
+    }
+}

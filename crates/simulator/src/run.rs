@@ -1,0 +1,211 @@
+//! Running a validated scenario and recording its metrics.
+
+use crate::SimError;
+use crate::explore::Explored;
+use crate::output::{PE_THRESHOLD, Record, RunOutput};
+use crate::scenario::{Density, Prepared};
+use ladybug_adaptation::AdaptiveSimulation;
+use ladybug_control::NonAdaptiveSimulation;
+use ladybug_geometry::{Point, VoronoiPartition};
+
+fn to_xy(p: &[Point]) -> Vec<[f64; 2]> {
+    p.iter().map(|p| [p.x, p.y]).collect()
+}
+
+fn gaussian_centres(d: &Density) -> Vec<[f64; 2]> {
+    match d {
+        Density::Mixture(m) => m
+            .gaussians()
+            .iter()
+            .filter(|g| g.weight > 0.0)
+            .map(|g| [g.mean.x, g.mean.y])
+            .collect(),
+        Density::Basis(b) => {
+            let off = usize::from(b.network().has_constant());
+            let a = b.parameters();
+            let big = a[off..].iter().copied().fold(0.0, f64::max);
+            b.network()
+                .gaussians()
+                .iter()
+                .zip(&a[off..])
+                .filter(|(_, w)| **w >= 0.1 * big)
+                .map(|(g, _)| [g.mean.x, g.mean.y])
+                .collect()
+        }
+    }
+}
+
+/// Run a prepared scenario to its duration, calling `progress(fraction)` now and then.
+///
+/// # Errors
+/// [`SimError::Step`] when a step fails (with its time), [`SimError::NonFinite`] if a
+/// metric came out NaN or infinite (never written to an output).
+pub fn run(p: &Prepared, progress: &(dyn Fn(f64) + Sync)) -> Result<RunOutput, SimError> {
+    let it = &p.scenario.integrator;
+    let steps = (it.duration / it.dt).round() as usize;
+    let mut records = Vec::with_capacity(steps / it.record_every + 2);
+    let mut trajectory = Vec::with_capacity(steps / it.record_every + 2);
+    let mut explored = Explored::new(&p.region, &p.positions);
+    let n = p.positions.len();
+    let check = |r: &Record| -> Result<(), SimError> {
+        let vals = [
+            Some(r.cost),
+            r.lyapunov,
+            Some(r.mean_true_error),
+            r.mean_estimated_error,
+            r.min_pe_eigenvalue,
+            r.mean_parameter_error,
+            Some(r.min_explored_fraction),
+        ];
+        if vals.iter().flatten().all(|v| v.is_finite()) {
+            Ok(())
+        } else {
+            Err(SimError::NonFinite { time: r.time })
+        }
+    };
+    let final_positions;
+    match &p.adaptive {
+        None => {
+            let mut sim = NonAdaptiveSimulation::new(
+                p.region.clone(),
+                &p.positions,
+                p.density.clone(),
+                p.rule,
+                p.law.clone(),
+                p.integrator,
+                it.dt,
+                it.allow_unstable,
+            )
+            .map_err(|e| SimError::Step {
+                time: 0.0,
+                source: e,
+            })?;
+            let record = |sim: &mut NonAdaptiveSimulation<Density>,
+                          explored: &Explored|
+             -> Result<Record, SimError> {
+                let s = sim.snapshot().map_err(|e| SimError::Step {
+                    time: sim.time(),
+                    source: e,
+                })?;
+                Ok(Record {
+                    time: sim.time(),
+                    cost: s.cost,
+                    lyapunov: None,
+                    mean_true_error: s.mean_error,
+                    mean_estimated_error: None,
+                    min_pe_eigenvalue: None,
+                    pe_robots: None,
+                    mean_parameter_error: None,
+                    min_explored_fraction: explored.min_fraction(),
+                })
+            };
+            let r = record(&mut sim, &explored)?;
+            check(&r)?;
+            records.push(r);
+            trajectory.push(to_xy(&sim.positions()));
+            let mut prev = sim.positions();
+            for k in 1..=steps {
+                sim.step().map_err(|e| SimError::Step {
+                    time: sim.time(),
+                    source: e,
+                })?;
+                let now = sim.positions();
+                for i in 0..n {
+                    explored.add_segment(i, prev[i], now[i]);
+                }
+                prev = now;
+                if k % it.record_every == 0 || k == steps {
+                    let r = record(&mut sim, &explored)?;
+                    check(&r)?;
+                    records.push(r);
+                    trajectory.push(to_xy(&prev));
+                    progress(k as f64 / steps as f64);
+                }
+            }
+            final_positions = prev;
+        }
+        Some(a) => {
+            let Density::Basis(truth) = &p.density else {
+                unreachable!("prepare() requires a basis density for adaptive runs")
+            };
+            let mut sim = AdaptiveSimulation::new(
+                p.region.clone(),
+                &p.positions,
+                truth.clone(),
+                a.parameters.clone(),
+                a.basis.clone(),
+                a.gains.clone(),
+                p.law.clone(),
+                p.rule,
+                a.method,
+                it.dt,
+                it.allow_unstable,
+            )
+            .map_err(|e| SimError::Step {
+                time: 0.0,
+                source: e,
+            })?;
+            let record = |sim: &mut AdaptiveSimulation<_>,
+                          explored: &Explored|
+             -> Result<Record, SimError> {
+                let m = sim.metrics().map_err(|e| SimError::Step {
+                    time: sim.time(),
+                    source: e,
+                })?;
+                Ok(Record {
+                    time: sim.time(),
+                    cost: m.cost,
+                    lyapunov: Some(m.lyapunov),
+                    mean_true_error: m.mean_true_error,
+                    mean_estimated_error: Some(m.mean_estimated_error),
+                    min_pe_eigenvalue: Some(m.min_pe_eigenvalue()),
+                    pe_robots: Some(m.pe_robots(PE_THRESHOLD)),
+                    mean_parameter_error: Some(m.mean_parameter_error),
+                    min_explored_fraction: explored.min_fraction(),
+                })
+            };
+            let r = record(&mut sim, &explored)?;
+            check(&r)?;
+            records.push(r);
+            trajectory.push(to_xy(&sim.positions()));
+            let mut prev = sim.positions();
+            for k in 1..=steps {
+                sim.step().map_err(|e| SimError::Step {
+                    time: sim.time(),
+                    source: e,
+                })?;
+                let now = sim.positions();
+                for i in 0..n {
+                    explored.add_segment(i, prev[i], now[i]);
+                }
+                prev = now;
+                if k % it.record_every == 0 || k == steps {
+                    let r = record(&mut sim, &explored)?;
+                    check(&r)?;
+                    records.push(r);
+                    trajectory.push(to_xy(&prev));
+                    progress(k as f64 / steps as f64);
+                }
+            }
+            final_positions = prev;
+        }
+    }
+    let cells = VoronoiPartition::new(&p.region, &final_positions).map_err(|e| SimError::Step {
+        time: it.duration,
+        source: e.into(),
+    })?;
+    Ok(RunOutput {
+        scenario: p.scenario.name.clone(),
+        adaptive: p.adaptive.is_some(),
+        robots: n,
+        steps,
+        dt: it.dt,
+        duration: steps as f64 * it.dt,
+        exploration_gains: p.law.exploration_gains().to_vec(),
+        region: to_xy(p.region.vertices()),
+        gaussian_centres: gaussian_centres(&p.density),
+        records,
+        trajectory,
+        final_cells: (0..n).map(|i| to_xy(cells.cell(i).vertices())).collect(),
+    })
+}
