@@ -337,18 +337,132 @@ pub struct Overrides {
     pub integrator: Option<IntegratorKind>,
 }
 
+impl DensitySpec {
+    /// Validate and build the density on `region`; `adaptation_a_min` is the adaptive run's
+    /// a_min (the floor for a basis network's parameters), if any.
+    ///
+    /// # Errors
+    /// [`ScenarioError::Invalid`] naming the field (`density.…`).
+    pub fn build(
+        &self,
+        region: &ConvexPolygon,
+        adaptation_a_min: Option<f64>,
+    ) -> Result<Density, ScenarioError> {
+        match self {
+            DensitySpec::GaussianMixture { offset, gaussians } => {
+                non_negative("density.offset", *offset)?;
+                let mut gs = Vec::with_capacity(gaussians.len());
+                for (i, g) in gaussians.iter().enumerate() {
+                    let mean = finite_pair(format!("density.gaussians[{i}].mean"), g.mean)?;
+                    positive(&format!("density.gaussians[{i}].sigma"), g.sigma)?;
+                    non_negative(&format!("density.gaussians[{i}].weight"), g.weight)?;
+                    gs.push(Gaussian {
+                        mean,
+                        sigma: g.sigma,
+                        weight: g.weight,
+                    });
+                }
+                Ok(Density::Mixture(
+                    GaussianMixture::new(*offset, gs)
+                        .map_err(|e| invalid("density", e, "a valid mixture"))?,
+                ))
+            }
+            DensitySpec::BasisNetwork {
+                constant,
+                grid,
+                centres,
+                sigma,
+                parameters,
+                a_min,
+            } => {
+                positive("density.sigma", *sigma)?;
+                let network = match (grid, centres) {
+                    (Some([nx, ny]), None) => {
+                        if *nx == 0 || *ny == 0 {
+                            return Err(invalid(
+                                "density.grid",
+                                format!("[{nx}, {ny}]"),
+                                "at least [1, 1]",
+                            ));
+                        }
+                        BasisNetwork::grid(region, *nx, *ny, *sigma, *constant)
+                    }
+                    (None, Some(c)) => {
+                        let cs = c
+                            .iter()
+                            .enumerate()
+                            .map(|(i, &p)| {
+                                finite_pair(format!("density.centres[{i}]"), p).map(|p| (p, *sigma))
+                            })
+                            .collect::<Result<Vec<_>, _>>()?;
+                        BasisNetwork::new(*constant, &cs)
+                    }
+                    _ => {
+                        return Err(invalid(
+                            "density",
+                            "grid and centres",
+                            "exactly one of grid or centres",
+                        ));
+                    }
+                }
+                .map_err(|e| invalid("density", e, "a valid basis network"))?;
+                if parameters.len() != network.len() {
+                    return Err(invalid(
+                        "density.parameters",
+                        format!("{} values", parameters.len()),
+                        "one value per basis function (m)",
+                    ));
+                }
+                let floor = match (adaptation_a_min, a_min) {
+                    (Some(a), _) => a,
+                    (None, Some(m)) => *m,
+                    (None, None) => f64::MIN_POSITIVE,
+                };
+                positive("density.a-min", floor)?;
+                for (j, &p) in parameters.iter().enumerate() {
+                    if !(p.is_finite() && p >= floor) {
+                        return Err(invalid(
+                            format!("density.parameters[{j}]"),
+                            p,
+                            "finite and at least a_min (eq. 13)",
+                        ));
+                    }
+                }
+                Ok(Density::Basis(
+                    network
+                        .with_parameters(parameters.clone(), floor)
+                        .map_err(|e| invalid("density.parameters", e, "valid parameters"))?,
+                ))
+            }
+        }
+    }
+}
+
 impl Scenario {
     /// Parse TOML.
     ///
     /// # Errors
     /// [`ScenarioError::Parse`] with the parser's message (line, column, unknown key).
     pub fn from_toml(text: &str) -> Result<Self, ScenarioError> {
-        toml::from_str(text).map_err(|e| ScenarioError::Parse(e.to_string()))
+        toml::from_str(text).map_err(|e| {
+            // One line: "line L, column C: message" (the parser's own text spans several
+            // lines with a source excerpt).
+            let msg = e.message().replace('\n', " ");
+            match e.span() {
+                Some(span) => {
+                    let before = &text[..span.start.min(text.len())];
+                    let line = before.matches('\n').count() + 1;
+                    let column = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
+                    ScenarioError::Parse(format!("line {line}, column {column}: {msg}"))
+                }
+                None => ScenarioError::Parse(msg),
+            }
+        })
     }
 
     /// As TOML, ready to copy and edit.
     pub fn to_toml(&self) -> String {
-        toml::to_string_pretty(self).unwrap_or_default()
+        toml::to_string(self).unwrap_or_default()
     }
 
     /// Apply command-line overrides.
@@ -519,93 +633,8 @@ impl Scenario {
     }
 
     fn density(&self, region: &ConvexPolygon) -> Result<Density, ScenarioError> {
-        match &self.density {
-            DensitySpec::GaussianMixture { offset, gaussians } => {
-                non_negative("density.offset", *offset)?;
-                let mut gs = Vec::with_capacity(gaussians.len());
-                for (i, g) in gaussians.iter().enumerate() {
-                    let mean = finite_pair(format!("density.gaussians[{i}].mean"), g.mean)?;
-                    positive(&format!("density.gaussians[{i}].sigma"), g.sigma)?;
-                    non_negative(&format!("density.gaussians[{i}].weight"), g.weight)?;
-                    gs.push(Gaussian {
-                        mean,
-                        sigma: g.sigma,
-                        weight: g.weight,
-                    });
-                }
-                Ok(Density::Mixture(
-                    GaussianMixture::new(*offset, gs)
-                        .map_err(|e| invalid("density", e, "a valid mixture"))?,
-                ))
-            }
-            DensitySpec::BasisNetwork {
-                constant,
-                grid,
-                centres,
-                sigma,
-                parameters,
-                a_min,
-            } => {
-                positive("density.sigma", *sigma)?;
-                let network = match (grid, centres) {
-                    (Some([nx, ny]), None) => {
-                        if *nx == 0 || *ny == 0 {
-                            return Err(invalid(
-                                "density.grid",
-                                format!("[{nx}, {ny}]"),
-                                "at least [1, 1]",
-                            ));
-                        }
-                        BasisNetwork::grid(region, *nx, *ny, *sigma, *constant)
-                    }
-                    (None, Some(c)) => {
-                        let cs = c
-                            .iter()
-                            .enumerate()
-                            .map(|(i, &p)| {
-                                finite_pair(format!("density.centres[{i}]"), p).map(|p| (p, *sigma))
-                            })
-                            .collect::<Result<Vec<_>, _>>()?;
-                        BasisNetwork::new(*constant, &cs)
-                    }
-                    _ => {
-                        return Err(invalid(
-                            "density",
-                            "grid and centres",
-                            "exactly one of grid or centres",
-                        ));
-                    }
-                }
-                .map_err(|e| invalid("density", e, "a valid basis network"))?;
-                if parameters.len() != network.len() {
-                    return Err(invalid(
-                        "density.parameters",
-                        format!("{} values", parameters.len()),
-                        "one value per basis function (m)",
-                    ));
-                }
-                let floor = match (&self.adaptation, a_min) {
-                    (Some(a), _) => a.a_min,
-                    (None, Some(m)) => *m,
-                    (None, None) => f64::MIN_POSITIVE,
-                };
-                positive("density.a-min", floor)?;
-                for (j, &p) in parameters.iter().enumerate() {
-                    if !(p.is_finite() && p >= floor) {
-                        return Err(invalid(
-                            format!("density.parameters[{j}]"),
-                            p,
-                            "finite and at least a_min (eq. 13)",
-                        ));
-                    }
-                }
-                Ok(Density::Basis(
-                    network
-                        .with_parameters(parameters.clone(), floor)
-                        .map_err(|e| invalid("density.parameters", e, "valid parameters"))?,
-                ))
-            }
-        }
+        self.density
+            .build(region, self.adaptation.as_ref().map(|a| a.a_min))
     }
 
     fn initial_positions(&self, region: &ConvexPolygon) -> Result<Vec<Point>, ScenarioError> {
