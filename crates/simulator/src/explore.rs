@@ -137,3 +137,36 @@ impl Explored {
             .fold(f64::INFINITY, f64::min)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn unit() -> ConvexPolygon {
+        ConvexPolygon::unit_square()
+    }
+
+    #[test]
+    fn explored_traversal() {
+        // A horizontal segment across the whole square visits one row: 50 squares.
+        let mut e = Explored::new(&unit(), &[Point::new(0.001, 0.5)]);
+        e.add_segment(0, Point::new(0.001, 0.5), Point::new(0.999, 0.5));
+        assert_eq!(e.counts[0], 50);
+        // The diagonal visits 50 squares, plus the ones its corner crossings touch
+        // (it passes exactly through grid corners: between 50 and 99 squares).
+        let mut e = Explored::new(&unit(), &[Point::new(0.0, 0.0)]);
+        e.add_segment(0, Point::new(0.0, 0.0), Point::new(1.0, 1.0));
+        assert!((50..=99).contains(&e.counts[0]), "{}", e.counts[0]);
+        // A segment inside one square visits one; revisiting adds nothing.
+        let mut e = Explored::new(&unit(), &[Point::new(0.101, 0.101)]);
+        e.add_segment(0, Point::new(0.101, 0.101), Point::new(0.109, 0.105));
+        e.add_segment(0, Point::new(0.109, 0.105), Point::new(0.101, 0.101));
+        assert_eq!(e.counts[0], 1);
+        assert!((e.min_fraction() - 1.0 / 2500.0).abs() < 1e-15);
+        // A slanted segment from square (0, 0) to square (3, 1) visits a 4-connected
+        // chain: every step changes one index, so 3 + 1 + 1 = 5 squares.
+        let mut e = Explored::new(&unit(), &[Point::new(0.01, 0.01)]);
+        e.add_segment(0, Point::new(0.01, 0.01), Point::new(0.07, 0.03));
+        assert_eq!(e.counts[0], 5);
+    }
+}

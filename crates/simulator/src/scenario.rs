@@ -723,3 +723,36 @@ impl Scenario {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{BUILTIN_NAMES, builtin};
+
+    #[test]
+    fn builtins_validate_and_round_trip_through_toml() {
+        for name in BUILTIN_NAMES {
+            let s = builtin(name).unwrap();
+            let p = s.prepare().unwrap();
+            assert_eq!(p.positions.len(), 10);
+            assert!(p.positions.iter().all(|q| q.x <= 0.1 && q.y <= 0.1));
+            assert_eq!(Scenario::from_toml(&s.to_toml()).unwrap(), s, "{name}");
+        }
+        // One shared initial configuration for all four.
+        let a = builtin("nonadaptive-basic").unwrap().prepare().unwrap().positions;
+        let b = builtin("adaptive-ladybug").unwrap().prepare().unwrap().positions;
+        assert_eq!(a, b);
+    }
+
+    #[test]
+    fn unknown_keys_and_bad_values_are_named() {
+        let text = builtin("nonadaptive-basic").unwrap().to_toml();
+        let e = Scenario::from_toml(&text.replace("[controller]", "[controller]\nspeed = 3")).unwrap_err();
+        assert!(e.to_string().contains("speed"), "{e}");
+        assert!(!e.to_string().contains('\n'));
+        let e = Scenario::from_toml(&text.replace("dt = 0.01", "dt = 0.0")).unwrap().prepare().unwrap_err();
+        assert!(matches!(&e, ScenarioError::Invalid { field, .. } if field == "integrator.dt"), "{e}");
+        let e = Scenario::from_toml(&text.replace("kind = \"euler\"", "kind = \"semi-implicit-euler\"")).unwrap().prepare().unwrap_err();
+        assert!(matches!(&e, ScenarioError::Invalid { field, .. } if field == "integrator.kind"), "{e}");
+    }
+}
