@@ -328,6 +328,23 @@ fn densities_are_validated() {
     let a: Vec<f64> = (0..10).map(|j| 0.1 + j as f64).collect();
     let dot: f64 = buf.iter().zip(&a).map(|(x, y)| x * y).sum();
     assert!((k.value(p, &a) - dot).abs() < 1e-13 * dot);
+    // The separable evaluation (6 exponentials for the 3 × 3 grid) equals the direct one,
+    // exp(−‖q − μ‖²/(2σ²)) / (σ √(2π)). exp(−x) amplifies the rounding of its argument:
+    // relative error ≈ ε |x|, so the two routes agree to about 8 ε (1 + |x|).
+    for t in 0..50 {
+        let q = Point::new((t as f64 * 0.137).fract(), (t as f64 * 0.291).fract());
+        k.fill(q, &mut buf);
+        for (j, g) in k.gaussians().iter().enumerate() {
+            let direct = g.basis(q);
+            let x = (q - g.mean).norm_squared() / (2.0 * g.sigma * g.sigma);
+            assert!(
+                (buf[j + 1] - direct).abs() <= 8.0 * f64::EPSILON * (1.0 + x) * direct,
+                "K_{} at {q:?}: {} vs {direct}",
+                j + 1,
+                buf[j + 1]
+            );
+        }
+    }
     assert!(k.with_parameters(vec![0.05; 10], 0.1).is_err());
     let d = k.with_parameters(a, 0.1).unwrap();
     assert!(d.check_positive_on(&q).is_ok());

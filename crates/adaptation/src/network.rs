@@ -11,7 +11,103 @@ use ladybug_control::{
 };
 use ladybug_geometry::{ConvexPolygon, Point, VoronoiPartition};
 use ladybug_quadrature::Rule;
-use nalgebra::{DMatrix, DVector, SymmetricEigen};
+use nalgebra::{DMatrix, SymmetricEigen};
+use rayon::prelude::*;
+use std::cell::RefCell;
+
+/// Robots per parallel task (smaller networks run on the calling thread).
+pub const MIN_ROBOTS_PER_TASK: usize = 32;
+
+const PLACEHOLDER: RobotEstimates = RobotEstimates {
+    mass_hat: 0.0,
+    centroid_hat: Point::new(0.0, 0.0),
+    error_hat: ladybug_geometry::Vector::new(0.0, 0.0),
+    velocity: ladybug_geometry::Vector::new(0.0, 0.0),
+    effective_gain: 0.0,
+    weight: 0.0,
+};
+
+/// Per-thread scratch: the robot workspace, the neighbour list, the semi-implicit solve.
+#[derive(Default)]
+struct Scratch {
+    ws: RobotWorkspace,
+    neighbours: Vec<(usize, f64)>,
+}
+
+thread_local! {
+    static SCRATCH: RefCell<Scratch> = RefCell::new(Scratch::default());
+    static SOLVE: RefCell<(Vec<f64>, Vec<f64>)> = const { RefCell::new((Vec::new(), Vec::new())) };
+}
+
+/// Call `f` with the neighbours as [`Neighbour`] views into the state `x`. A fixed-size
+/// stack array holds up to 32 neighbours (a Voronoi cell has about 6); more spill to the heap.
+fn with_neighbours<R>(
+    x: &[f64],
+    b: usize,
+    m: usize,
+    list: &[(usize, f64)],
+    f: impl FnOnce(&[Neighbour<'_>]) -> R,
+) -> R {
+    let view = |&(j, l): &(usize, f64)| Neighbour {
+        index: j,
+        a_hat: &x[j * b + 2..j * b + 2 + m],
+        shared_edge: l,
+    };
+    if list.len() <= 32 {
+        let empty = Neighbour {
+            index: 0,
+            a_hat: &[],
+            shared_edge: 0.0,
+        };
+        let mut arr = [empty; 32];
+        for (slot, item) in arr.iter_mut().zip(list) {
+            *slot = view(item);
+        }
+        f(&arr[..list.len()])
+    } else {
+        let v: Vec<Neighbour<'_>> = list.iter().map(view).collect();
+        f(&v)
+    }
+}
+
+/// Solve `A x = r` in place for a symmetric positive definite `A` (m × m, row-major):
+/// Cholesky `A = L Lᵀ` into `a`'s lower triangle, then two triangular solves into `r`.
+/// Returns `false` (leaving `r` unspecified) when a pivot is not positive.
+fn cholesky_solve(a: &mut [f64], r: &mut [f64], m: usize) -> bool {
+    for j in 0..m {
+        let mut d = a[j * m + j];
+        for k in 0..j {
+            d -= a[j * m + k] * a[j * m + k];
+        }
+        if !(d > 0.0 && d.is_finite()) {
+            return false;
+        }
+        let d = d.sqrt();
+        a[j * m + j] = d;
+        for i in j + 1..m {
+            let mut s = a[i * m + j];
+            for k in 0..j {
+                s -= a[i * m + k] * a[j * m + k];
+            }
+            a[i * m + j] = s / d;
+        }
+    }
+    for i in 0..m {
+        let mut s = r[i];
+        for k in 0..i {
+            s -= a[i * m + k] * r[k];
+        }
+        r[i] = s / a[i * m + i];
+    }
+    for i in (0..m).rev() {
+        let mut s = r[i];
+        for k in i + 1..m {
+            s -= a[k * m + i] * r[k];
+        }
+        r[i] = s / a[i * m + i];
+    }
+    true
+}
 
 /// How the adaptive system is stepped.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -38,9 +134,8 @@ pub struct AdaptiveSystem<S: SensoryFunction> {
     dt: Option<f64>,
     partition: VoronoiPartition,
     positions: Vec<Point>,
-    ws: RobotWorkspace,
-    /// Per robot: `F_i` (m²) and the consensus sum (m) of the last evaluation.
-    f_matrices: Vec<f64>,
+    /// Per robot: `F_i â_i` (m) and the consensus sum (m) of the last evaluation.
+    f_times_a: Vec<f64>,
     consensus: Vec<f64>,
     estimates: Vec<RobotEstimates>,
     projections: usize,
@@ -84,6 +179,9 @@ impl<S: SensoryFunction> AdaptiveSystem<S> {
         &self.consensus
     }
 
+    /// Every robot's rates at state `x` into `dx`, in parallel over robots (rayon's global
+    /// pool, thread-local scratch). Each robot writes only its own blocks and the first
+    /// error is chosen by robot index, so results do not depend on the thread count.
     fn evaluate(&mut self, t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), ControlError> {
         let m = self.basis.len();
         let b = block_len(m);
@@ -98,9 +196,9 @@ impl<S: SensoryFunction> AdaptiveSystem<S> {
             });
         }
         self.partition.recompute(&self.region, &self.positions)?;
-        self.f_matrices.resize(n * m * m, 0.0);
+        self.f_times_a.resize(n * m, 0.0);
         self.consensus.resize(n * m, 0.0);
-        self.estimates.clear();
+        self.estimates.resize(n, PLACEHOLDER);
         let ctx = AdaptiveContext {
             region: &self.region,
             basis: &self.basis,
@@ -109,40 +207,63 @@ impl<S: SensoryFunction> AdaptiveSystem<S> {
             rule: &self.rule,
             dt: self.dt,
         };
-        let mut neighbours: Vec<Neighbour<'_>> = Vec::new();
-        for i in 0..n {
-            let blk = &x[i * b..(i + 1) * b];
-            neighbours.clear();
-            if self.gains.consensus() > 0.0 {
-                for &j in self.partition.neighbors(i) {
-                    neighbours.push(Neighbour {
-                        index: j,
-                        a_hat: &x[j * b + 2..j * b + 2 + m],
-                        shared_edge: self.partition.shared_edge_length(i, j),
-                    });
-                }
-            }
-            let p = self.positions[i];
-            let input = AdaptiveRobotInput {
-                time: t,
-                position: p,
-                exploration_gain: self.law.exploration_gains()[i],
-                cell: self.partition.cell(i),
-                learner: LearnerView {
-                    a_hat: &blk[2..2 + m],
-                    big_lambda: &blk[2 + m..2 + m + m * m],
-                    small_lambda: &blk[2 + m + m * m..],
-                },
-                measurement: self.truth.value(p),
-                neighbours: &neighbours,
-            };
-            let est = robot_rates(&ctx, &input, &mut self.ws, &mut dx[i * b..(i + 1) * b])
-                .map_err(|source| ControlError::Quadrature { robot: i, source })?;
-            self.f_matrices[i * m * m..(i + 1) * m * m].copy_from_slice(&self.ws.f_matrix);
-            self.consensus[i * m..(i + 1) * m].copy_from_slice(&self.ws.consensus);
-            self.estimates.push(est);
+        let (partition, positions, truth, law_gains) = (
+            &self.partition,
+            &self.positions,
+            &self.truth,
+            self.law.exploration_gains(),
+        );
+        let consensus_on = self.gains.consensus() > 0.0;
+        let first_error = dx
+            .par_chunks_mut(b)
+            .zip(self.f_times_a.par_chunks_mut(m))
+            .zip(self.consensus.par_chunks_mut(m))
+            .zip(self.estimates.par_iter_mut())
+            .enumerate()
+            .with_min_len(MIN_ROBOTS_PER_TASK)
+            .filter_map(|(i, (((out, f_out), cons_out), est_out))| {
+                SCRATCH.with(|cell| {
+                    let mut scratch = cell.borrow_mut();
+                    let Scratch { ws, neighbours } = &mut *scratch;
+                    neighbours.clear();
+                    if consensus_on {
+                        for &j in partition.neighbors(i) {
+                            neighbours.push((j, partition.shared_edge_length(i, j)));
+                        }
+                    }
+                    let blk = &x[i * b..(i + 1) * b];
+                    let p = positions[i];
+                    with_neighbours(x, b, m, neighbours, |nb| {
+                        let input = AdaptiveRobotInput {
+                            time: t,
+                            position: p,
+                            exploration_gain: law_gains[i],
+                            cell: partition.cell(i),
+                            learner: LearnerView {
+                                a_hat: &blk[2..2 + m],
+                                big_lambda: &blk[2 + m..2 + m + m * m],
+                                small_lambda: &blk[2 + m + m * m..],
+                            },
+                            measurement: truth.value(p),
+                            neighbours: nb,
+                        };
+                        match robot_rates(&ctx, &input, ws, out) {
+                            Ok(est) => {
+                                f_out.copy_from_slice(&ws.f_times_a);
+                                cons_out.copy_from_slice(&ws.consensus);
+                                *est_out = est;
+                                None
+                            }
+                            Err(source) => Some((i, source)),
+                        }
+                    })
+                })
+            })
+            .min_by_key(|(i, _)| *i);
+        match first_error {
+            Some((robot, source)) => Err(ControlError::Quadrature { robot, source }),
+            None => Ok(()),
         }
-        Ok(())
     }
 }
 
@@ -219,6 +340,7 @@ pub struct AdaptiveSimulation<S: SensoryFunction> {
     allow_unstable: bool,
     stepper: Stepper,
     state: Vec<f64>,
+    scratch: Vec<f64>,
     rates: Vec<f64>,
     truth_parameters: Vec<f64>,
     time: f64,
@@ -293,8 +415,7 @@ impl<S: SensoryFunction> AdaptiveSimulation<S> {
             dt: Some(dt),
             partition: VoronoiPartition::default(),
             positions: Vec::new(),
-            ws: RobotWorkspace::default(),
-            f_matrices: Vec::new(),
+            f_times_a: Vec::new(),
             consensus: Vec::new(),
             estimates: Vec::new(),
             projections: 0,
@@ -306,6 +427,7 @@ impl<S: SensoryFunction> AdaptiveSimulation<S> {
             method,
             allow_unstable,
             stepper: Stepper::new(integrator),
+            scratch: Vec::new(),
             state,
             rates,
             truth_parameters,
@@ -321,30 +443,40 @@ impl<S: SensoryFunction> AdaptiveSimulation<S> {
     /// [`ControlError::AdaptationStiff`] for an explicit step over the stiffness bound;
     /// the state is unchanged on error.
     pub fn step(&mut self) -> Result<(), ControlError> {
-        let mut x = self.state.clone();
         match self.method {
             AdaptiveIntegrator::Explicit(_) => {
                 if !self.allow_unstable {
                     self.check_stiffness()?;
                 }
-                self.stepper
-                    .step(&mut self.sys, self.time, self.dt, &mut x)?;
+                // Step a copy in the reused scratch buffer (no allocation once warm),
+                // keep it on success.
+                let mut x = std::mem::take(&mut self.scratch);
+                x.clear();
+                x.extend_from_slice(&self.state);
+                let result = self.stepper.step(&mut self.sys, self.time, self.dt, &mut x);
+                if result.is_ok() {
+                    std::mem::swap(&mut self.state, &mut x);
+                    self.time += self.dt;
+                }
+                self.scratch = x;
+                result
             }
             AdaptiveIntegrator::SemiImplicitEuler => {
+                // Every rate is evaluated before the state changes, so the update can be
+                // made in place (no copy of the state) and an error leaves it unchanged.
                 let mut rates = std::mem::take(&mut self.rates);
-                let result = self.sys.evaluate(self.time, &x, &mut rates);
-                if let Err(e) = result {
-                    self.rates = rates;
-                    return Err(e);
+                let result = self.sys.evaluate(self.time, &self.state, &mut rates);
+                if result.is_ok() {
+                    let mut x = std::mem::take(&mut self.state);
+                    self.semi_implicit_update(&mut x, &rates);
+                    self.sys.after_step(&mut x);
+                    self.state = x;
+                    self.time += self.dt;
                 }
-                self.semi_implicit_update(&mut x, &rates);
                 self.rates = rates;
-                self.sys.after_step(&mut x);
+                result
             }
         }
-        self.state = x;
-        self.time += self.dt;
-        Ok(())
     }
 
     fn semi_implicit_update(&self, x: &mut [f64], rates: &[f64]) {
@@ -352,34 +484,45 @@ impl<S: SensoryFunction> AdaptiveSimulation<S> {
         let b = block_len(m);
         let dt = self.dt;
         let g = &self.sys.gains;
-        for (i, (blk, r)) in x.chunks_exact_mut(b).zip(rates.chunks_exact(b)).enumerate() {
-            // Positions, Λ and λ: explicit Euler.
-            blk[0] += dt * r[0];
-            blk[1] += dt * r[1];
-            for c in 2 + m..b {
-                blk[c] += dt * r[c];
-            }
-            // â: (Γ⁻¹ + dt γ Λ⁺) â⁺ = Γ⁻¹ â + dt (−F â + γ λ⁺ − ζ cons).
-            let a = DVector::from_column_slice(&blk[2..2 + m]);
-            let big = DMatrix::from_row_slice(m, m, &blk[2 + m..2 + m + m * m]);
-            let small = DVector::from_column_slice(&blk[2 + m + m * m..]);
-            let f = DMatrix::from_row_slice(m, m, &self.sys.f_matrices[i * m * m..(i + 1) * m * m]);
-            let cons = DVector::from_column_slice(&self.sys.consensus[i * m..(i + 1) * m]);
-            let gamma_inv = DMatrix::from_diagonal(&DVector::from_iterator(
-                m,
-                g.gain().iter().map(|x| 1.0 / x),
-            ));
-            let lhs = &gamma_inv + &big * (dt * g.gamma());
-            let rhs =
-                &gamma_inv * &a + (-(&f * &a) + &small * g.gamma() - cons * g.consensus()) * dt;
-            let new_a = match lhs.clone().cholesky() {
-                Some(ch) => ch.solve(&rhs),
-                // Γ⁻¹ is positive definite and Λ⁺ positive semidefinite, so Cholesky only
-                // fails on rounding of a singular-looking Λ; fall back to LU.
-                None => lhs.lu().solve(&rhs).unwrap_or(a),
-            };
-            blk[2..2 + m].copy_from_slice(new_a.as_slice());
-        }
+        let (fa_all, cons_all) = (&self.sys.f_times_a, &self.sys.consensus);
+        x.par_chunks_mut(b)
+            .zip(rates.par_chunks(b))
+            .enumerate()
+            .with_min_len(MIN_ROBOTS_PER_TASK)
+            .for_each(|(i, (blk, r))| {
+                // Positions, Λ and λ: explicit Euler.
+                blk[0] += dt * r[0];
+                blk[1] += dt * r[1];
+                for c in 2 + m..b {
+                    blk[c] += dt * r[c];
+                }
+                // â: (Γ⁻¹ + dt γ Λ⁺) â⁺ = Γ⁻¹ â + dt (−F â + γ λ⁺ − ζ cons), by Cholesky.
+                SOLVE.with(|cell| {
+                    let mut buf = cell.borrow_mut();
+                    let (lhs, rhs) = &mut *buf;
+                    lhs.resize(m * m, 0.0);
+                    rhs.resize(m, 0.0);
+                    let fa = &fa_all[i * m..(i + 1) * m];
+                    let cons = &cons_all[i * m..(i + 1) * m];
+                    let big = &blk[2 + m..2 + m + m * m];
+                    let small = &blk[2 + m + m * m..];
+                    let a = &blk[2..2 + m];
+                    for j in 0..m {
+                        let gi = 1.0 / g.gain()[j];
+                        for c in 0..m {
+                            lhs[j * m + c] = dt * g.gamma() * big[j * m + c];
+                        }
+                        lhs[j * m + j] += gi;
+                        rhs[j] = gi * a[j]
+                            + dt * (-fa[j] + g.gamma() * small[j] - g.consensus() * cons[j]);
+                    }
+                    // Γ⁻¹ is positive definite and Λ⁺ positive semidefinite, so the matrix is
+                    // SPD; if rounding makes a pivot non-positive, â keeps its explicit value.
+                    if cholesky_solve(lhs, rhs, m) {
+                        blk[2..2 + m].copy_from_slice(rhs);
+                    }
+                });
+            });
     }
 
     /// Check `dt < 2 / (γ λ_max(Γ) λ_max(Λ_i))` for every robot (explicit steps).

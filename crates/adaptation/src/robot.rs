@@ -75,6 +75,8 @@ pub struct RobotWorkspace {
     acc: Vec<f64>,
     /// `F_i` (m × m, row-major) of the last call (eq. 21).
     pub f_matrix: Vec<f64>,
+    /// `F_i â_i` of the last call (what the semi-implicit step needs; m values).
+    pub f_times_a: Vec<f64>,
     /// `Σ_j l_ij (â_i − â_j)` of the last call.
     pub consensus: Vec<f64>,
     /// `â̇_pre` of the last call (eq. 22, with the consensus term).
@@ -180,6 +182,7 @@ pub fn robot_rates(
     }
     let g = ctx.gains;
     ws.a_pre_rate.resize(m, 0.0);
+    ws.f_times_a.resize(m, 0.0);
     for j in 0..m {
         let mut fa = 0.0;
         let mut la = 0.0;

@@ -174,6 +174,58 @@ impl SensoryFunction for GaussianMixture {
 pub struct BasisNetwork {
     constant: bool,
     gaussians: Vec<Gaussian>,
+    axes: Axes,
+}
+
+/// The separable form of the Gaussians: `exp(−‖q − μ‖²/(2σ²)) = exp(−(x − μx)²/(2σ²))
+/// exp(−(y − μy)²/(2σ²))`. Gaussians sharing a centre coordinate and a width share the
+/// factor, so a 3 × 3 grid needs 6 exponentials per point instead of 9.
+#[derive(Debug, Clone, PartialEq)]
+struct Axes {
+    /// Distinct (μx, σ) and (μy, σ) pairs.
+    xs: Vec<(f64, f64)>,
+    ys: Vec<(f64, f64)>,
+    /// Per Gaussian: its x factor, its y factor, its normalisation 1/(σ √(2π)).
+    index: Vec<(usize, usize, f64)>,
+}
+
+/// Most distinct axis factors the stack buffers of [`BasisNetwork::fill`] hold; larger
+/// networks evaluate each Gaussian directly.
+const MAX_AXIS_FACTORS: usize = 16;
+
+impl Axes {
+    fn of(gaussians: &[Gaussian]) -> Self {
+        let mut xs: Vec<(f64, f64)> = Vec::new();
+        let mut ys: Vec<(f64, f64)> = Vec::new();
+        let find = |list: &mut Vec<(f64, f64)>, key: (f64, f64)| {
+            // Exact matches only: factors are shared when the coordinates are equal bits.
+            match list
+                .iter()
+                .position(|k| k.0.to_bits() == key.0.to_bits() && k.1.to_bits() == key.1.to_bits())
+            {
+                Some(i) => i,
+                None => {
+                    list.push(key);
+                    list.len() - 1
+                }
+            }
+        };
+        let index = gaussians
+            .iter()
+            .map(|g| {
+                let ix = find(&mut xs, (g.mean.x, g.sigma));
+                let iy = find(&mut ys, (g.mean.y, g.sigma));
+                (ix, iy, 1.0 / (g.sigma * (2.0 * PI).sqrt()))
+            })
+            .collect();
+        Self { xs, ys, index }
+    }
+
+    fn usable(&self) -> bool {
+        self.xs.len() <= MAX_AXIS_FACTORS
+            && self.ys.len() <= MAX_AXIS_FACTORS
+            && self.xs.len() + self.ys.len() < self.index.len()
+    }
 }
 
 impl BasisNetwork {
@@ -201,9 +253,11 @@ impl BasisNetwork {
                 value: 0.0,
             });
         }
+        let axes = Axes::of(&gaussians);
         Ok(Self {
             constant,
             gaussians,
+            axes,
         })
     }
 
@@ -281,8 +335,31 @@ impl BasisNetwork {
         if self.constant {
             out[0] = 1.0;
         }
-        for (o, g) in out[off..].iter_mut().zip(&self.gaussians) {
-            *o = g.basis(q);
+        self.fill_gaussians(q, &mut out[off..]);
+    }
+
+    /// The Gaussian components of K(q), separably when that saves exponentials.
+    #[inline]
+    fn fill_gaussians(&self, q: Point, out: &mut [f64]) {
+        let axes = &self.axes;
+        if !axes.usable() {
+            for (o, g) in out.iter_mut().zip(&self.gaussians) {
+                *o = g.basis(q);
+            }
+            return;
+        }
+        let mut ex = [0.0; MAX_AXIS_FACTORS];
+        let mut ey = [0.0; MAX_AXIS_FACTORS];
+        for (e, &(mu, s)) in ex.iter_mut().zip(&axes.xs) {
+            let d = q.x - mu;
+            *e = (-d * d / (2.0 * s * s)).exp();
+        }
+        for (e, &(mu, s)) in ey.iter_mut().zip(&axes.ys) {
+            let d = q.y - mu;
+            *e = (-d * d / (2.0 * s * s)).exp();
+        }
+        for (o, &(ix, iy, norm)) in out.iter_mut().zip(&axes.index) {
+            *o = norm * ex[ix] * ey[iy];
         }
     }
 
@@ -295,6 +372,13 @@ impl BasisNetwork {
         assert_eq!(a.len(), self.len(), "parameter vector length");
         let off = usize::from(self.constant);
         let c = if self.constant { a[0] } else { 0.0 };
+        // Same factors as `fill`, so K(q)ᵀ a and a · fill(q) agree to rounding of the sum.
+        let mut k = [0.0; 4 * MAX_AXIS_FACTORS];
+        if self.gaussians.len() <= 4 * MAX_AXIS_FACTORS {
+            let k = &mut k[..self.gaussians.len()];
+            self.fill_gaussians(q, k);
+            return c + k.iter().zip(&a[off..]).map(|(ki, ai)| ai * ki).sum::<f64>();
+        }
         c + self
             .gaussians
             .iter()

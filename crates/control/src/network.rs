@@ -7,6 +7,26 @@ use crate::law::{GainMatrix, LadybugLaw, effective_exploration_gain};
 use crate::{ControlError, SensoryFunction};
 use ladybug_geometry::{ConvexPolygon, Point, PolygonView, Vector, VoronoiPartition};
 use ladybug_quadrature::{QuadratureError, Rule};
+use rayon::prelude::*;
+
+/// Robots per parallel task: below this the per-robot work (a few µs) does not pay for
+/// a task, so small networks run on the calling thread.
+pub const MIN_ROBOTS_PER_TASK: usize = 64;
+
+fn placeholder_update() -> RobotUpdate {
+    RobotUpdate {
+        velocity: Vector::zeros(),
+        effective_gain: 0.0,
+        coverage: CellCoverage {
+            mass: 0.0,
+            moment: Vector::zeros(),
+            centroid: Point::origin(),
+            error: Vector::zeros(),
+            cost: 0.0,
+            evaluations: 0,
+        },
+    }
+}
 
 /// What one robot knows when it computes its control: its own state and its own cell.
 /// (The non-adaptive law needs nothing from its neighbours beyond the cell they shape.)
@@ -129,27 +149,49 @@ impl<S: SensoryFunction> CoverageNetwork<S> {
 
     /// Evaluate every robot's control at `positions` (partition, integrals, law).
     ///
+    /// The robots' controls are computed in parallel (rayon's global pool); each robot's
+    /// result depends only on its own inputs and lands in its own slot, and the first
+    /// error is chosen by robot index, so the outcome does not depend on the thread count.
+    ///
     /// # Errors
     /// [`ControlError::Geometry`] or [`ControlError::Quadrature`].
     pub fn evaluate(&mut self, positions: &[Point]) -> Result<(), ControlError> {
         self.partition.recompute(&self.region, positions)?;
-        self.updates.clear();
         let k = self.law.k();
-        for (i, (&p, &f)) in positions
-            .iter()
-            .zip(self.law.exploration_gains())
+        let n = positions.len();
+        self.updates.resize(n, placeholder_update());
+        let (region, phi, rule, dt, partition) = (
+            &self.region,
+            &self.phi,
+            &self.rule,
+            self.dt,
+            &self.partition,
+        );
+        let gains = self.law.exploration_gains();
+        let first_error = self
+            .updates
+            .par_iter_mut()
             .enumerate()
-        {
-            let input = RobotInput {
-                position: p,
-                exploration_gain: f,
-                cell: self.partition.cell(i),
-            };
-            let u = robot_control(&self.region, k, input, &self.phi, &self.rule, self.dt)
-                .map_err(|source| ControlError::Quadrature { robot: i, source })?;
-            self.updates.push(u);
+            .with_min_len(MIN_ROBOTS_PER_TASK)
+            .filter_map(|(i, slot)| {
+                let input = RobotInput {
+                    position: positions[i],
+                    exploration_gain: gains[i],
+                    cell: partition.cell(i),
+                };
+                match robot_control(region, k, input, phi, rule, dt) {
+                    Ok(u) => {
+                        *slot = u;
+                        None
+                    }
+                    Err(source) => Some((i, source)),
+                }
+            })
+            .min_by_key(|(i, _)| *i);
+        match first_error {
+            Some((robot, source)) => Err(ControlError::Quadrature { robot, source }),
+            None => Ok(()),
         }
-        Ok(())
     }
 }
 
@@ -197,6 +239,7 @@ pub struct NonAdaptiveSimulation<S: SensoryFunction> {
     network: CoverageNetwork<S>,
     stepper: Stepper,
     state: Vec<f64>,
+    scratch: Vec<f64>,
     time: f64,
     dt: f64,
 }
@@ -243,10 +286,11 @@ impl<S: SensoryFunction> NonAdaptiveSimulation<S> {
         let mut network = CoverageNetwork::new(region, phi, rule, law);
         network.set_step(Some(dt));
         network.evaluate(positions)?;
-        let state = positions.iter().flat_map(|p| [p.x, p.y]).collect();
+        let state: Vec<f64> = positions.iter().flat_map(|p| [p.x, p.y]).collect();
         Ok(Self {
             network,
             stepper: Stepper::new(integrator),
+            scratch: state.clone(),
             state,
             time: 0.0,
             dt,
@@ -258,12 +302,18 @@ impl<S: SensoryFunction> NonAdaptiveSimulation<S> {
     /// # Errors
     /// As [`CoverageNetwork::evaluate`]; the state is unchanged on error.
     pub fn step(&mut self) -> Result<(), ControlError> {
-        let mut x = self.state.clone();
+        // Step a copy (allocation-free: the scratch buffer is reused), keep it on success.
+        self.scratch.copy_from_slice(&self.state);
         self.stepper
-            .step(&mut self.network, self.time, self.dt, &mut x)?;
-        self.state = x;
+            .step(&mut self.network, self.time, self.dt, &mut self.scratch)?;
+        std::mem::swap(&mut self.state, &mut self.scratch);
         self.time += self.dt;
         Ok(())
+    }
+
+    /// The flat state `[x_0, y_0, x_1, y_1, ...]` (no allocation, unlike `positions`).
+    pub fn state(&self) -> &[f64] {
+        &self.state
     }
 
     /// Current time.

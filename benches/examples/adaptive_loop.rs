@@ -1,0 +1,46 @@
+//! Adaptive steps in a loop, for profiling:
+//! `cargo run --release -p ladybug-benches --example adaptive_loop -- N STEPS`.
+use ladybug_adaptation::{AdaptationGains, AdaptiveIntegrator, AdaptiveSimulation};
+use ladybug_benches::uniform_unit_square;
+use ladybug_control::{BasisNetwork, LadybugLaw};
+use ladybug_geometry::ConvexPolygon;
+use ladybug_quadrature::Rule;
+
+fn main() {
+    let args: Vec<usize> = std::env::args()
+        .skip(1)
+        .map(|a| a.parse().expect("integer"))
+        .collect();
+    let (n, steps) = (
+        args.first().copied().unwrap_or(1000),
+        args.get(1).copied().unwrap_or(20),
+    );
+    let basis = BasisNetwork::paper();
+    let mut a = vec![0.1; 10];
+    a[1] = 100.0;
+    a[9] = 100.0;
+    let truth = basis.with_parameters(a.clone(), 0.1).expect("valid");
+    let law = LadybugLaw::ladybug(1.0, 10.0, n, 1).expect("valid");
+    let mut sim = AdaptiveSimulation::new(
+        ConvexPolygon::unit_square(),
+        &uniform_unit_square(n, 3),
+        truth,
+        a,
+        basis,
+        AdaptationGains::paper(10),
+        law,
+        Rule::default(),
+        AdaptiveIntegrator::SemiImplicitEuler,
+        0.001,
+        false,
+    )
+    .expect("valid");
+    let t = std::time::Instant::now();
+    for _ in 0..steps {
+        sim.step().expect("step");
+    }
+    println!(
+        "n = {n}: {:.2} us per robot-step",
+        t.elapsed().as_secs_f64() / (steps * n) as f64 * 1e6
+    );
+}

@@ -1,0 +1,106 @@
+//! No allocation per step in steady state, measured with a counting global allocator.
+//! (This test binary has its own allocator; it runs single-threaded in the allocation
+//! window by installing a 1-thread pool, and after a warm-up so every buffer and
+//! thread-local scratch has reached its size.)
+
+use ladybug_adaptation::{AdaptationGains, AdaptiveIntegrator, AdaptiveSimulation};
+use ladybug_control::{
+    BasisNetwork, GaussianMixture, Integrator, LadybugLaw, NonAdaptiveSimulation,
+};
+use ladybug_geometry::{ConvexPolygon, Point};
+use ladybug_quadrature::Rule;
+use stats_alloc::{INSTRUMENTED_SYSTEM, Region, StatsAlloc};
+use std::alloc::System;
+
+// The counting allocator (stats_alloc: the system allocator with counters), so that this
+// crate needs no unsafe code of its own.
+#[global_allocator]
+static GLOBAL: &StatsAlloc<System> = &INSTRUMENTED_SYSTEM;
+
+fn starts(n: usize) -> Vec<Point> {
+    (0..n)
+        .map(|i| {
+            let t = i as f64 * 0.618_033_988_749_894_9;
+            Point::new(
+                0.02 + 0.96 * t.fract(),
+                0.02 + 0.96 * ((i as f64 + 0.5) / n as f64),
+            )
+        })
+        .collect()
+}
+
+fn allocations_during(f: impl FnOnce()) -> usize {
+    let region = Region::new(GLOBAL);
+    f();
+    let stats = region.change();
+    stats.allocations + stats.reallocations
+}
+
+#[test]
+fn steps_allocate_nothing_in_steady_state() {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    pool.install(|| {
+        let n = 200;
+        for integrator in [Integrator::Euler, Integrator::Rk4] {
+            let law = LadybugLaw::ladybug(1.0, 10.0, n, 3).unwrap();
+            let mut sim = NonAdaptiveSimulation::new(
+                ConvexPolygon::unit_square(),
+                &starts(n),
+                GaussianMixture::paper(),
+                Rule::default(),
+                law,
+                integrator,
+                0.005,
+                false,
+            )
+            .unwrap();
+            for _ in 0..5 {
+                sim.step().unwrap();
+            }
+            let per: Vec<usize> = (0..30)
+                .map(|_| allocations_during(|| sim.step().unwrap()))
+                .collect();
+            let count = allocations_during(|| {
+                for _ in 0..10 {
+                    sim.step().unwrap();
+                }
+            });
+            assert_eq!(
+                count, 0,
+                "{integrator:?}: {count} allocations in 10 non-adaptive steps"
+            );
+        }
+        let basis = BasisNetwork::paper();
+        let mut a = vec![0.1; 10];
+        a[1] = 100.0;
+        a[9] = 100.0;
+        let law = LadybugLaw::ladybug(1.0, 10.0, n, 3).unwrap();
+        let truth = basis.with_parameters(a.clone(), 0.1).unwrap();
+        let mut sim = AdaptiveSimulation::new(
+            ConvexPolygon::unit_square(),
+            &starts(n),
+            truth,
+            a,
+            basis,
+            AdaptationGains::paper(10),
+            law,
+            Rule::default(),
+            AdaptiveIntegrator::SemiImplicitEuler,
+            0.005,
+            false,
+        )
+        .unwrap();
+        for _ in 0..5 {
+            sim.step().unwrap();
+        }
+        let count = allocations_during(|| {
+            for _ in 0..10 {
+                sim.step().unwrap();
+            }
+        });
+        assert_eq!(count, 0, "{count} allocations in 10 adaptive steps");
+    });
+}
