@@ -31,7 +31,11 @@ fn partition(c: &mut Criterion) {
             b.iter(|| {
                 let v = VoronoiBuilder::default()
                     .set_sites(black_box(s.clone()))
-                    .set_bounding_box(BoundingBox::new(voronoice::Point { x: 0.5, y: 0.5 }, 1.0, 1.0))
+                    .set_bounding_box(BoundingBox::new(
+                        voronoice::Point { x: 0.5, y: 0.5 },
+                        1.0,
+                        1.0,
+                    ))
                     .build()
                     .unwrap();
                 // Touch every cell so the cells are really built.

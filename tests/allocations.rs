@@ -60,9 +60,6 @@ fn steps_allocate_nothing_in_steady_state() {
             for _ in 0..5 {
                 sim.step().unwrap();
             }
-            let per: Vec<usize> = (0..30)
-                .map(|_| allocations_during(|| sim.step().unwrap()))
-                .collect();
             let count = allocations_during(|| {
                 for _ in 0..10 {
                     sim.step().unwrap();

@@ -1,12 +1,16 @@
 //! Property tests of the geometry crate: convex polygons and bounded Voronoi partitions,
 //! checked against the brute-force oracle and the partition invariants.
 
-use ladybug_geometry::{ConvexPolygon, GeometryError, HalfPlane, Point, Vector, VoronoiPartition, voronoi_cell};
+use ladybug_geometry::{
+    ConvexPolygon, GeometryError, HalfPlane, Point, Vector, VoronoiPartition, voronoi_cell,
+};
 use ladybug_testkit::strategies::{
     almost_cocircular, almost_collinear, config, convex_polygon, lattice, region_and_generators,
     region_and_generators_at,
 };
-use ladybug_testkit::voronoi_oracle::{brute_force_partition, check_partition, same_polygon};
+use ladybug_testkit::voronoi_oracle::{
+    brute_force_cell, brute_force_partition, check_partition, same_polygon,
+};
 use proptest::prelude::*;
 
 // Tolerances, relative to the region's scale L.
@@ -28,14 +32,20 @@ fn check(q: &ConvexPolygon, g: &[Point]) -> Result<VoronoiPartition, TestCaseErr
         Ok(v) => v,
         // Coincident generators are invalid input (tested separately); shrinking can
         // produce them from valid cases, so they are rejected, not failed.
-        Err(e @ GeometryError::CoincidentGenerators { .. }) => return Err(TestCaseError::reject(e.to_string())),
+        Err(e @ GeometryError::CoincidentGenerators { .. }) => {
+            return Err(TestCaseError::reject(e.to_string()));
+        }
         Err(e) => return Err(TestCaseError::fail(e.to_string())),
     };
     check_partition(q, g, &v, AREA_REL, DIST_REL * q.scale()).map_err(TestCaseError::fail)?;
     Ok(v)
 }
 
-fn agree_with_oracle(q: &ConvexPolygon, g: &[Point], v: &VoronoiPartition) -> Result<(), TestCaseError> {
+fn agree_with_oracle(
+    q: &ConvexPolygon,
+    g: &[Point],
+    v: &VoronoiPartition,
+) -> Result<(), TestCaseError> {
     let oracle = brute_force_partition(q, g);
     for (i, cell) in oracle.iter().enumerate() {
         prop_assert!(
@@ -197,22 +207,65 @@ proptest! {
 #[test]
 fn degenerate_inputs_have_typed_errors() {
     let q = ConvexPolygon::unit_square();
-    assert_eq!(VoronoiPartition::new(&q, &[]).unwrap_err(), GeometryError::NoGenerators);
-    let e = VoronoiPartition::new(&q, &[Point::new(0.1, 0.1), Point::new(0.5, 0.5), Point::new(0.5, 0.5)]);
-    assert!(matches!(e, Err(GeometryError::CoincidentGenerators { first: 1, second: 2, .. })), "{e:?}");
+    assert_eq!(
+        VoronoiPartition::new(&q, &[]).unwrap_err(),
+        GeometryError::NoGenerators
+    );
+    let e = VoronoiPartition::new(
+        &q,
+        &[
+            Point::new(0.1, 0.1),
+            Point::new(0.5, 0.5),
+            Point::new(0.5, 0.5),
+        ],
+    );
+    assert!(
+        matches!(
+            e,
+            Err(GeometryError::CoincidentGenerators {
+                first: 1,
+                second: 2,
+                ..
+            })
+        ),
+        "{e:?}"
+    );
     let e = VoronoiPartition::new(&q, &[Point::new(0.5, 0.5), Point::new(0.5 + 5e-13, 0.5)]);
-    assert!(matches!(e, Err(GeometryError::CoincidentGenerators { first: 0, second: 1, .. })), "{e:?}");
+    assert!(
+        matches!(
+            e,
+            Err(GeometryError::CoincidentGenerators {
+                first: 0,
+                second: 1,
+                ..
+            })
+        ),
+        "{e:?}"
+    );
     // Just above the coincidence tolerance the partition is defined.
-    assert!(VoronoiPartition::new(&q, &[Point::new(0.5, 0.5), Point::new(0.5 + 1e-11, 0.5)]).is_ok());
+    assert!(
+        VoronoiPartition::new(&q, &[Point::new(0.5, 0.5), Point::new(0.5 + 1e-11, 0.5)]).is_ok()
+    );
     let e = VoronoiPartition::new(&q, &[Point::new(0.5, 0.5), Point::new(1.5, 0.5)]);
-    assert!(matches!(e, Err(GeometryError::GeneratorOutside { index: 1, .. })), "{e:?}");
+    assert!(
+        matches!(e, Err(GeometryError::GeneratorOutside { index: 1, .. })),
+        "{e:?}"
+    );
     let e = VoronoiPartition::new(&q, &[Point::new(f64::NAN, 0.5)]);
-    assert!(matches!(e, Err(GeometryError::NonFiniteGenerator { index: 0, .. })), "{e:?}");
+    assert!(
+        matches!(e, Err(GeometryError::NonFiniteGenerator { index: 0, .. })),
+        "{e:?}"
+    );
 }
 
 #[test]
 fn one_and_two_generators() {
-    let q = ConvexPolygon::new(&[Point::new(0.0, 0.0), Point::new(2.0, 0.0), Point::new(1.0, 1.5)]).unwrap();
+    let q = ConvexPolygon::new(&[
+        Point::new(0.0, 0.0),
+        Point::new(2.0, 0.0),
+        Point::new(1.0, 1.5),
+    ])
+    .unwrap();
     let v = VoronoiPartition::new(&q, &[Point::new(1.0, 0.5)]).unwrap();
     assert_eq!(v.cell(0).vertices(), q.vertices());
     assert!(v.neighbors(0).is_empty() && v.touches_boundary(0));
@@ -227,11 +280,23 @@ fn one_and_two_generators() {
 fn generators_on_the_boundary_and_in_corners() {
     let q = ConvexPolygon::unit_square();
     // Four corners, four edge midpoints and the centre: the centre's cell is [1/4, 3/4]².
-    let g = [(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0), (0.5, 0.0), (1.0, 0.5), (0.5, 1.0), (0.0, 0.5), (0.5, 0.5)]
-        .map(|(x, y)| Point::new(x, y));
+    let g = [
+        (0.0, 0.0),
+        (1.0, 0.0),
+        (1.0, 1.0),
+        (0.0, 1.0),
+        (0.5, 0.0),
+        (1.0, 0.5),
+        (0.5, 1.0),
+        (0.0, 0.5),
+        (0.5, 0.5),
+    ]
+    .map(|(x, y)| Point::new(x, y));
     let v = VoronoiPartition::new(&q, &g).unwrap();
     check_partition(&q, &g, &v, AREA_REL, DIST_REL).unwrap();
-    for i in 0..8 { assert!(v.touches_boundary(i)); }
+    for i in 0..8 {
+        assert!(v.touches_boundary(i));
+    }
     assert!(!v.touches_boundary(8));
     assert!((v.cell(8).area() - 0.25).abs() < 1e-15);
     assert_eq!(v.neighbors(8), &[4, 5, 6, 7]);
@@ -243,25 +308,59 @@ fn per_robot_cell_refuses_without_certificate() {
     // Robot 0 alone would own the whole square (security radius 2 sqrt(0.5)); a robot it has
     // not heard from at distance 0.5 could cut it.
     let e = voronoi_cell(&q, 0, Point::new(0.5, 0.5), &[], 0.5);
-    assert!(matches!(e, Err(GeometryError::NotCertified { robot: 0, .. })), "{e:?}");
+    assert!(
+        matches!(e, Err(GeometryError::NotCertified { robot: 0, .. })),
+        "{e:?}"
+    );
 }
 
 #[test]
 fn polygon_validation_errors() {
-    let p = |v: &[(f64, f64)]| ConvexPolygon::new(&v.iter().map(|&(x, y)| Point::new(x, y)).collect::<Vec<_>>());
-    assert!(matches!(p(&[(0.0, 0.0), (1.0, 0.0)]), Err(GeometryError::TooFewVertices { count: 2 })));
-    assert!(matches!(p(&[(0.0, 0.0), (1.0, 0.0), (2.0, 0.0)]), Err(GeometryError::ZeroArea { .. } | GeometryError::TooFewVertices { .. })));
-    assert!(matches!(p(&[(0.0, 0.0), (1.0, f64::INFINITY), (2.0, 0.0)]), Err(GeometryError::NonFiniteVertex { index: 1, .. })));
-    assert!(matches!(p(&[(0.0, 0.0), (2.0, 0.0), (1.0, 0.3), (1.0, 2.0)]), Err(GeometryError::NotConvex { vertex: 2, .. })));
-    assert!(matches!(p(&[(0.0, 0.0), (1.0, 1.0), (1.0, 0.0), (0.0, 1.0)]), Err(GeometryError::SelfIntersecting { .. })));
+    let p = |v: &[(f64, f64)]| {
+        ConvexPolygon::new(&v.iter().map(|&(x, y)| Point::new(x, y)).collect::<Vec<_>>())
+    };
+    assert!(matches!(
+        p(&[(0.0, 0.0), (1.0, 0.0)]),
+        Err(GeometryError::TooFewVertices { count: 2 })
+    ));
+    assert!(matches!(
+        p(&[(0.0, 0.0), (1.0, 0.0), (2.0, 0.0)]),
+        Err(GeometryError::ZeroArea { .. } | GeometryError::TooFewVertices { .. })
+    ));
+    assert!(matches!(
+        p(&[(0.0, 0.0), (1.0, f64::INFINITY), (2.0, 0.0)]),
+        Err(GeometryError::NonFiniteVertex { index: 1, .. })
+    ));
+    assert!(matches!(
+        p(&[(0.0, 0.0), (2.0, 0.0), (1.0, 0.3), (1.0, 2.0)]),
+        Err(GeometryError::NotConvex { vertex: 2, .. })
+    ));
+    assert!(matches!(
+        p(&[(0.0, 0.0), (1.0, 1.0), (1.0, 0.0), (0.0, 1.0)]),
+        Err(GeometryError::SelfIntersecting { .. })
+    ));
     // A pentagram turns left at every vertex but winds twice.
-    let star: Vec<(f64, f64)> = (0..5).map(|k| {
-        let a = std::f64::consts::TAU * (2 * k) as f64 / 5.0;
-        (a.cos(), a.sin())
-    }).collect();
-    assert!(matches!(p(&star), Err(GeometryError::SelfIntersecting { .. })), "{:?}", p(&star));
+    let star: Vec<(f64, f64)> = (0..5)
+        .map(|k| {
+            let a = std::f64::consts::TAU * (2 * k) as f64 / 5.0;
+            (a.cos(), a.sin())
+        })
+        .collect();
+    assert!(
+        matches!(p(&star), Err(GeometryError::SelfIntersecting { .. })),
+        "{:?}",
+        p(&star)
+    );
     // Clockwise input is re-oriented; repeated and collinear vertices are dropped.
-    let q = p(&[(0.0, 0.0), (0.0, 1.0), (0.0, 1.0), (1.0, 1.0), (1.0, 0.5), (1.0, 0.0)]).unwrap();
+    let q = p(&[
+        (0.0, 0.0),
+        (0.0, 1.0),
+        (0.0, 1.0),
+        (1.0, 1.0),
+        (1.0, 0.5),
+        (1.0, 0.0),
+    ])
+    .unwrap();
     assert_eq!(q.vertices().len(), 4);
     assert!(q.area() > 0.0);
     // Tiny and huge polygons validate at the same relative tolerances.
@@ -280,4 +379,247 @@ fn boundary_queries() {
     assert!(q.contains(Point::new(1.0, 1.0)) && !q.contains(Point::new(1.0 + 1e-9, 0.5)));
     assert_eq!(q.closest_point(Point::new(2.0, 0.5)), Point::new(1.0, 0.5));
     assert!((q.centroid() - Point::new(0.5, 0.5)).norm() < 1e-15);
+}
+
+// Large and degenerate inputs for the partition's triangulation route (n >= 3), checked
+// against the invariants and the brute-force oracle (on a subset of cells where n is
+// large: the oracle is O(n) clips per cell).
+
+/// `n` points uniform in `q` from a fixed seed (xorshift; no proptest shrinking needed).
+fn seeded_points(q: &ConvexPolygon, n: usize, seed: u64) -> Vec<Point> {
+    let mut s = seed | 1;
+    let mut next = move || {
+        s ^= s << 13;
+        s ^= s >> 7;
+        s ^= s << 17;
+        (s >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let (lo, hi) = q.bounding_box();
+    let mut out = Vec::with_capacity(n);
+    while out.len() < n {
+        let p = Point::new(lo.x + (hi.x - lo.x) * next(), lo.y + (hi.y - lo.y) * next());
+        if q.signed_distance(p) > 0.0 {
+            out.push(p);
+        }
+    }
+    out
+}
+
+fn agree_with_oracle_on(
+    q: &ConvexPolygon,
+    g: &[Point],
+    v: &VoronoiPartition,
+    cells: impl Iterator<Item = usize>,
+) {
+    for i in cells {
+        let oracle = brute_force_cell(q, g, i);
+        assert!(
+            same_polygon(v.cell(i).vertices(), &oracle, DIST_REL * q.scale()),
+            "cell {i} differs: fast {:?} vs brute force {:?}",
+            v.cell(i).vertices(),
+            oracle
+        );
+    }
+}
+
+#[test]
+fn many_random_sites_match_the_oracle() {
+    let hexagon: Vec<Point> = (0..6)
+        .map(|k| {
+            let a = std::f64::consts::TAU * k as f64 / 6.0 + 0.1;
+            Point::new(0.5 + 0.5 * a.cos(), 0.5 + 0.45 * a.sin())
+        })
+        .collect();
+    // The unit square, a hexagon, and a long thin strip (whose sites are ordered by
+    // rows rather than the Hilbert curve of a mostly empty square).
+    let strip = ConvexPolygon::rectangle(0.0, 0.0, 200.0, 1.0).unwrap();
+    for q in [
+        ConvexPolygon::unit_square(),
+        ConvexPolygon::new(&hexagon).unwrap(),
+        strip,
+    ] {
+        let g = seeded_points(&q, 2000, 0x5eed_2000);
+        let v = VoronoiPartition::new(&q, &g).unwrap();
+        check_partition(&q, &g, &v, AREA_REL, DIST_REL * q.scale()).unwrap();
+        agree_with_oracle_on(&q, &g, &v, (0..g.len()).step_by(17));
+    }
+}
+
+#[test]
+fn large_lattice_has_lattice_cells() {
+    // 40 x 40 = 1600 sites, every interior Voronoi vertex of degree four (cocircular
+    // quadruples: the triangulation picks either diagonal, and the merge removes the
+    // zero-length edge between the two circumcentres).
+    let q = ConvexPolygon::unit_square();
+    let k = 40;
+    let h = 1.0 / k as f64;
+    let g: Vec<Point> = (0..k * k)
+        .map(|m| Point::new((m / k) as f64 * h + 0.5 * h, (m % k) as f64 * h + 0.5 * h))
+        .collect();
+    let v = VoronoiPartition::new(&q, &g).unwrap();
+    check_partition(&q, &g, &v, AREA_REL, DIST_REL).unwrap();
+    for i in 0..g.len() {
+        let (a, b) = (i / k, i % k);
+        let expected = [a > 0, a + 1 < k, b > 0, b + 1 < k]
+            .iter()
+            .filter(|&&x| x)
+            .count();
+        assert_eq!(v.neighbors(i).len(), expected, "cell {i}");
+        assert_eq!(
+            v.cell(i).vertices().len(),
+            4,
+            "cell {i}: {:?}",
+            v.cell(i).vertices()
+        );
+        assert!((v.cell(i).area() - h * h).abs() <= 1e-15, "cell {i}");
+        assert_eq!(v.touches_boundary(i), expected < 4, "cell {i}");
+    }
+    agree_with_oracle_on(&q, &g, &v, (0..g.len()).step_by(13));
+}
+
+#[test]
+fn sites_on_the_hull_and_the_boundary_of_q() {
+    // Q's corners, points on its edges (collinear hull sites) and random interior sites.
+    let q = ConvexPolygon::unit_square();
+    let mut g = vec![
+        Point::new(0.0, 0.0),
+        Point::new(1.0, 0.0),
+        Point::new(1.0, 1.0),
+        Point::new(0.0, 1.0),
+    ];
+    for k in 1..10 {
+        let t = k as f64 / 10.0;
+        g.extend([
+            Point::new(t, 0.0),
+            Point::new(1.0, t),
+            Point::new(1.0 - t, 1.0),
+            Point::new(0.0, 1.0 - t * t),
+        ]);
+    }
+    // Generators just outside Q, within the boundary tolerance.
+    g.push(Point::new(0.55, 1.0 + 5e-13));
+    g.push(Point::new(-5e-13, 0.35));
+    g.extend(seeded_points(&q, 150, 77));
+    let v = check(&q, &g).unwrap();
+    for i in 0..42 {
+        assert!(v.touches_boundary(i), "boundary site {i}");
+    }
+    agree_with_oracle(&q, &g, &v).unwrap();
+    // A triangle as Q, with sites along its edges only.
+    let t = ConvexPolygon::new(&[
+        Point::new(0.0, 0.0),
+        Point::new(2.0, 0.0),
+        Point::new(0.5, 1.5),
+    ])
+    .unwrap();
+    let g: Vec<Point> = (1..12)
+        .flat_map(|k| {
+            let s = k as f64 / 12.0;
+            [
+                Point::new(2.0 * s, 0.0),
+                Point::new(2.0 - 1.5 * s, 1.5 * s),
+                Point::new(0.5 * s, 1.5 * s),
+            ]
+        })
+        .collect();
+    let v = check(&t, &g).unwrap();
+    agree_with_oracle(&t, &g, &v).unwrap();
+}
+
+#[test]
+fn near_duplicate_sites() {
+    let q = ConvexPolygon::unit_square();
+    let mut g = seeded_points(&q, 300, 4242);
+    // Pairs 2e-12 apart (twice the coincidence tolerance), in several directions.
+    for k in 0..20 {
+        let a = 0.3 * k as f64;
+        g.push(g[k] + Vector::new(a.cos(), a.sin()) * 2e-12);
+    }
+    let v = check(&q, &g).unwrap();
+    for k in 0..20 {
+        assert!(v.neighbors(k).contains(&(300 + k)), "pair {k}");
+    }
+    agree_with_oracle_on(
+        &q,
+        &g,
+        &v,
+        (0..20).chain(300..320).chain((20..300).step_by(7)),
+    );
+    // Closer than the tolerance: the typed error, naming the pair in order.
+    let mut g = seeded_points(&q, 300, 4243);
+    g.insert(17, g[250] + Vector::new(3e-13, -2e-13));
+    let e = VoronoiPartition::new(&q, &g);
+    assert!(
+        matches!(
+            e,
+            Err(GeometryError::CoincidentGenerators {
+                first: 17,
+                second: 251,
+                ..
+            })
+        ),
+        "{e:?}"
+    );
+    // An exact duplicate among many sites.
+    let mut g = seeded_points(&q, 300, 4244);
+    g.push(g[123]);
+    let e = VoronoiPartition::new(&q, &g);
+    assert!(
+        matches!(
+            e,
+            Err(GeometryError::CoincidentGenerators {
+                first: 123,
+                second: 300,
+                ..
+            })
+        ),
+        "{e:?}"
+    );
+}
+
+#[test]
+fn recompute_reuses_state_without_carrying_it_over() {
+    // One partition object through changing sizes, regions and inputs (including an
+    // error and the collinear fallback) gives the same cells as fresh partitions.
+    let square = ConvexPolygon::unit_square();
+    let wide = ConvexPolygon::rectangle(-2.0, 0.0, 3.0, 0.5).unwrap();
+    let line: Vec<Point> = (0..30)
+        .map(|k| Point::new(0.1 + 0.8 * k as f64 / 29.0, 0.25))
+        .collect();
+    let mut v = VoronoiPartition::default();
+    let inputs: Vec<(&ConvexPolygon, Vec<Point>)> = vec![
+        (&square, seeded_points(&square, 500, 1)),
+        (&square, seeded_points(&square, 37, 2)),
+        (&wide, seeded_points(&wide, 400, 3)),
+        (&wide, line),
+        (
+            &square,
+            vec![
+                Point::new(0.5, 0.5),
+                Point::new(0.5, 0.5),
+                Point::new(0.1, 0.9),
+            ],
+        ),
+        (&square, seeded_points(&square, 3, 4)),
+        (&square, seeded_points(&square, 500, 1)),
+    ];
+    for (q, g) in &inputs {
+        let fresh = VoronoiPartition::new(q, g);
+        match v.recompute(q, g) {
+            Ok(()) => {
+                let fresh = fresh.unwrap();
+                check_partition(q, g, &v, AREA_REL, DIST_REL * q.scale()).unwrap();
+                for i in 0..g.len() {
+                    assert_eq!(v.cell(i).vertices(), fresh.cell(i).vertices());
+                    assert_eq!(v.edge_sources(i), fresh.edge_sources(i));
+                    assert_eq!(v.neighbors(i), fresh.neighbors(i));
+                    assert_eq!(v.touches_boundary(i), fresh.touches_boundary(i));
+                }
+            }
+            Err(e) => {
+                assert_eq!(Err(e), fresh.map(|_| ()));
+                assert!(v.is_empty());
+            }
+        }
+    }
 }

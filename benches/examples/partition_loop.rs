@@ -3,8 +3,14 @@ use ladybug_benches::uniform_unit_square;
 use ladybug_geometry::{ConvexPolygon, VoronoiPartition};
 
 fn main() {
-    let args: Vec<usize> = std::env::args().skip(1).map(|a| a.parse().expect("integer")).collect();
-    let (n, reps) = (args.first().copied().unwrap_or(10_000), args.get(1).copied().unwrap_or(20));
+    let args: Vec<usize> = std::env::args()
+        .skip(1)
+        .map(|a| a.parse().expect("integer"))
+        .collect();
+    let (n, reps) = (
+        args.first().copied().unwrap_or(10_000),
+        args.get(1).copied().unwrap_or(20),
+    );
     let q = ConvexPolygon::unit_square();
     let sites = uniform_unit_square(n, 7);
     let mut v = VoronoiPartition::new(&q, &sites).expect("valid sites");

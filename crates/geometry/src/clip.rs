@@ -71,9 +71,12 @@ pub(crate) fn clip_convex<L: Copy>(
     // Values of all vertices, and the quick accept (the common case for far candidates).
     values.resize(n, 0.0);
     let mut max_value = f64::NEG_INFINITY;
-    for (slot, &v) in values.iter_mut().zip(src) {
+    // Bit k: vertex k is outside (for the first 64 vertices).
+    let mut outside = 0u64;
+    for (k, (slot, &v)) in values.iter_mut().zip(src).enumerate() {
         *slot = plane.value(v);
         max_value = max_value.max(*slot);
+        outside |= u64::from(*slot > 0.0) << (k & 63);
     }
     if max_value <= 0.0 {
         return false;
@@ -83,15 +86,31 @@ pub(crate) fn clip_convex<L: Copy>(
     let mut first_out = usize::MAX; // index s: vals[s-1] <= 0 < vals[s]
     let mut last_out = usize::MAX; // index e: vals[e] > 0 >= vals[e+1]
     let mut transitions = 0;
-    for k in 0..n {
-        let prev = values[if k == 0 { n - 1 } else { k - 1 }];
-        let cur = values[k];
-        if prev <= 0.0 && cur > 0.0 {
-            first_out = k;
-            transitions += 1;
+    if n <= 64 {
+        // From the bit mask, without branches (which vertices are outside is
+        // unpredictable): starts are outside vertices whose predecessor is inside, ends
+        // outside vertices whose successor is inside.
+        let full = if n == 64 { u64::MAX } else { (1u64 << n) - 1 };
+        let prev_out = ((outside << 1) | (outside >> (n - 1))) & full;
+        let next_out = ((outside >> 1) | (outside << (n - 1))) & full;
+        let starts = outside & !prev_out;
+        let ends = outside & !next_out;
+        transitions = starts.count_ones();
+        if transitions == 1 {
+            first_out = starts.trailing_zeros() as usize;
+            last_out = ends.trailing_zeros() as usize;
         }
-        if prev > 0.0 && cur <= 0.0 {
-            last_out = if k == 0 { n - 1 } else { k - 1 };
+    } else {
+        for k in 0..n {
+            let prev = values[if k == 0 { n - 1 } else { k - 1 }];
+            let cur = values[k];
+            if prev <= 0.0 && cur > 0.0 {
+                first_out = k;
+                transitions += 1;
+            }
+            if prev > 0.0 && cur <= 0.0 {
+                last_out = if k == 0 { n - 1 } else { k - 1 };
+            }
         }
     }
     if transitions == 0 {
@@ -188,10 +207,20 @@ fn clip_general<L: Copy>(
             };
             push(cur, label, dst, dst_labels);
             if !inside_next && s_cur < 0.0 {
-                push(intersect(cur, next, s_cur, s_next), plane_label, dst, dst_labels);
+                push(
+                    intersect(cur, next, s_cur, s_next),
+                    plane_label,
+                    dst,
+                    dst_labels,
+                );
             }
         } else if inside_next && s_next < 0.0 {
-            push(intersect(cur, next, s_cur, s_next), src_labels[k], dst, dst_labels);
+            push(
+                intersect(cur, next, s_cur, s_next),
+                src_labels[k],
+                dst,
+                dst_labels,
+            );
         }
     }
     // Close the loop: a last vertex that duplicates the first is dropped.

@@ -41,7 +41,9 @@ pub enum GeometryError {
         y: f64,
     },
     /// The boundary crosses itself (for example a bow-tie or a pentagram).
-    #[error("the polygon boundary intersects itself (edges starting at vertices {first} and {second})")]
+    #[error(
+        "the polygon boundary intersects itself (edges starting at vertices {first} and {second})"
+    )]
     SelfIntersecting {
         /// Input index of the start of the first crossing edge.
         first: usize,

@@ -22,7 +22,7 @@
 //!   `contains`, `on_boundary`, distance to the boundary, closest point (projection
 //!   onto Q), clipping by a [`HalfPlane`]. [`PolygonView`] borrows the same operations.
 //! - [`VoronoiPartition`]: the bounded Voronoi partition of Q, with neighbours and
-//!   boundary contact, in expected O(n) from a bucket grid.
+//!   boundary contact, from a Delaunay triangulation (a bucket grid as the fallback).
 //! - [`voronoi_cell`]: one robot's cell from the robots it knows, with the security
 //!   radius that certifies no other robot can cut it (Cortés et al.'s distributed form).
 //! - [`Tolerances`]: every relative tolerance, documented in one place.
@@ -38,6 +38,7 @@
 //! All coordinates are `f64` on nalgebra's `Point2`/`Vector2`.
 
 mod clip;
+mod delaunay;
 mod error;
 mod polygon;
 mod tolerance;
@@ -47,7 +48,9 @@ pub use clip::HalfPlane;
 pub use error::GeometryError;
 pub use polygon::{ConvexPolygon, PolygonView};
 pub use tolerance::Tolerances;
-pub use voronoi::{CellWorkspace, EdgeSource, VoronoiCell, VoronoiPartition, voronoi_cell, voronoi_cell_with};
+pub use voronoi::{
+    CellWorkspace, EdgeSource, VoronoiCell, VoronoiPartition, voronoi_cell, voronoi_cell_with,
+};
 
 /// A point in the plane.
 pub type Point = nalgebra::Point2<f64>;

@@ -8,12 +8,24 @@
 //! at distance `R_i` from `p_i`, a robot j with `|p_j - p_i| >= 2 R_i` cannot cut it:
 //! its bisector is at distance `|p_j - p_i| / 2 >= R_i` from `p_i`. So the cell is
 //! final as soon as every robot within the *security radius* `2 R_i` has been used.
-//! The global partition finds those robots with a uniform bucket grid (about two
-//! generators per bucket), which makes it expected O(n) after an O(n) bucket sort.
+//!
+//! The global partition (n >= 3) first triangulates the generators (Delaunay, exact
+//! predicates, in Hilbert-curve order: [`crate::delaunay`]). A Voronoi vertex is the
+//! circumcentre of a Delaunay triangle and the bounded Voronoi neighbours of a site are
+//! among its Delaunay neighbours, so most cells need no clipping at all: an interior
+//! site whose circumcentres are all inside Q has the fan of its circumcentres as its
+//! cell. Cells reaching the boundary of Q are that fan clipped by Q's edges (when every
+//! circumcentre is near Q, hence accurate) or, for hull sites, Q clipped by the bisectors
+//! of the Delaunay neighbours only. When the triangulation cannot be used (fewer than
+//! three generators, all collinear, coincident or duplicate generators, which must be
+//! reported) the partition falls back to clipping each cell by the robots found with a
+//! uniform bucket grid (about two generators per bucket), expected O(n) after an O(n)
+//! bucket sort, which also produces the errors.
 
 use crate::clip::{HalfPlane, clip_convex};
+use crate::delaunay::{Fan, Mesh};
 use crate::polygon::PolygonView;
-use crate::{ConvexPolygon, GeometryError, Point};
+use crate::{ConvexPolygon, GeometryError, Point, Vector};
 
 /// What made an edge of a cell: an edge of the region Q, or the bisector with another
 /// generator. Edge `k` of a cell runs from vertex `k` to vertex `k + 1` (cyclically).
@@ -47,6 +59,20 @@ impl CellWorkspace {
     fn reset(&mut self, region: &ConvexPolygon, p: Point) {
         self.vertices.clear();
         self.sources.clear();
+        // Room for cells of high degree, so that a new largest cell does not allocate.
+        let room = region.vertices().len() + 64;
+        for v in [&mut self.vertices, &mut self.tmp_vertices] {
+            v.reserve(room);
+        }
+        for s in [&mut self.sources, &mut self.tmp_sources] {
+            s.reserve(room);
+        }
+        self.values.reserve(room);
+        self.candidates.reserve(64);
+        self.keys.reserve(64);
+        // Candidates left by an error (`clip_candidates` returns early) must not leak
+        // into the next cell.
+        self.candidates.clear();
         self.vertices.extend_from_slice(region.vertices());
         self.sources
             .extend((0..region.vertices().len()).map(EdgeSource::Boundary));
@@ -103,30 +129,87 @@ impl CellWorkspace {
             if d2 >= 4.0 * self.radius2 {
                 break;
             }
-            let plane = HalfPlane::bisector(p, q);
-            if clip_convex(
-                &self.vertices,
-                &self.sources,
-                &plane,
-                EdgeSource::Generator(j),
-                merge,
-                &mut self.values,
-                &mut self.tmp_vertices,
-                &mut self.tmp_sources,
-            ) {
-                std::mem::swap(&mut self.vertices, &mut self.tmp_vertices);
-                std::mem::swap(&mut self.sources, &mut self.tmp_sources);
-                self.radius2 = max_dist2(&self.vertices, p);
-            }
+            self.cut(p, q, j, merge);
         }
         self.candidates.clear();
         Ok(())
+    }
+
+    /// Clip by the bisector of `p` and generator `j` at `q`.
+    #[inline]
+    fn cut(&mut self, p: Point, q: Point, j: usize, merge: f64) {
+        let plane = HalfPlane::bisector(p, q);
+        if clip_convex(
+            &self.vertices,
+            &self.sources,
+            &plane,
+            EdgeSource::Generator(j),
+            merge,
+            &mut self.values,
+            &mut self.tmp_vertices,
+            &mut self.tmp_sources,
+        ) {
+            std::mem::swap(&mut self.vertices, &mut self.tmp_vertices);
+            std::mem::swap(&mut self.sources, &mut self.tmp_sources);
+            self.radius2 = max_dist2(&self.vertices, p);
+        }
+    }
+
+    /// Clip the cell so far by `plane`, labelling the new edge `label`.
+    fn clip_by(&mut self, plane: &HalfPlane, label: EdgeSource, merge: f64) {
+        if clip_convex(
+            &self.vertices,
+            &self.sources,
+            plane,
+            label,
+            merge,
+            &mut self.values,
+            &mut self.tmp_vertices,
+            &mut self.tmp_sources,
+        ) {
+            std::mem::swap(&mut self.vertices, &mut self.tmp_vertices);
+            std::mem::swap(&mut self.sources, &mut self.tmp_sources);
+        }
+    }
+
+    /// Clip by every queued candidate (a site's Delaunay neighbours, which contain all
+    /// of its bounded Voronoi neighbours) nearest first, stopping at the security
+    /// radius. The order is by (distance², x, y), which depends on positions only.
+    /// Coincident candidates have been ruled out by the caller.
+    fn clip_neighbors(&mut self, p: Point, merge: f64) {
+        let c = &mut self.candidates;
+        for k in 1..c.len() {
+            let item = c[k];
+            let mut m = k;
+            while m > 0 && candidate_before(&item, &c[m - 1]) {
+                c[m] = c[m - 1];
+                m -= 1;
+            }
+            c[m] = item;
+        }
+        for k in 0..self.candidates.len() {
+            let (d2, q, j) = self.candidates[k];
+            if d2 >= 4.0 * self.radius2 {
+                break;
+            }
+            self.cut(p, q, j, merge);
+        }
+        self.candidates.clear();
     }
 
     /// The security radius `2 R_i` of the cell computed so far.
     fn security_radius(&self) -> f64 {
         2.0 * self.radius2.sqrt()
     }
+}
+
+/// Whether candidate `a` sorts before `b`: by distance², then position.
+#[inline]
+fn candidate_before(a: &(f64, Point, usize), b: &(f64, Point, usize)) -> bool {
+    a.0.total_cmp(&b.0)
+        .then_with(|| a.1.x.total_cmp(&b.1.x))
+        .then_with(|| a.1.y.total_cmp(&b.1.y))
+        .is_lt()
 }
 
 fn max_dist2(vertices: &[Point], p: Point) -> f64 {
@@ -180,7 +263,13 @@ impl VoronoiCell {
     /// length (longer than `Tolerances::edge_length × scale`), sorted by index.
     pub fn neighbors(&self) -> Vec<usize> {
         let mut out = Vec::new();
-        neighbors_of(&self.vertices, &self.sources, self.edge_tolerance, &mut out);
+        neighbors_of(
+            &self.vertices,
+            &self.sources,
+            self.edge_tolerance,
+            &mut out,
+            None,
+        );
         out
     }
 
@@ -222,7 +311,14 @@ pub fn voronoi_cell(
     unseen_distance: f64,
 ) -> Result<VoronoiCell, GeometryError> {
     let mut ws = CellWorkspace::new();
-    voronoi_cell_with(region, robot, position, candidates, unseen_distance, &mut ws)
+    voronoi_cell_with(
+        region,
+        robot,
+        position,
+        candidates,
+        unseen_distance,
+        &mut ws,
+    )
 }
 
 /// [`voronoi_cell`] with caller-owned scratch space, for a control loop that recomputes
@@ -305,25 +401,199 @@ fn edge_length2(vertices: &[Point], k: usize) -> f64 {
     (vertices[k1] - vertices[k]).norm_squared()
 }
 
-fn neighbors_of(vertices: &[Point], sources: &[EdgeSource], tol: f64, out: &mut Vec<usize>) {
+/// Append the cell's neighbours (sorted) to `out`; with `short = Some((i, list))`, also
+/// push `(i, j)` to the list for every edge with j between `tol` and `2 tol` long.
+fn neighbors_of(
+    vertices: &[Point],
+    sources: &[EdgeSource],
+    tol: f64,
+    out: &mut Vec<usize>,
+    mut short: Option<(usize, &mut Vec<(usize, usize)>)>,
+) {
     let start = out.len();
-    for (k, s) in sources.iter().enumerate() {
-        if let EdgeSource::Generator(j) = *s {
-            if edge_length2(vertices, k) > tol * tol {
+    let tol2 = tol * tol;
+    let m = vertices.len();
+    let sources = &sources[..m];
+    for k in 0..m {
+        if let EdgeSource::Generator(j) = sources[k] {
+            let b = if k + 1 < m {
+                vertices[k + 1]
+            } else {
+                vertices[0]
+            };
+            let len2 = (b - vertices[k]).norm_squared();
+            if len2 > tol2 {
                 out.push(j);
+                if len2 <= 4.0 * tol2 {
+                    if let Some((i, list)) = short.as_mut() {
+                        list.push((*i, j));
+                    }
+                }
             }
         }
     }
-    out[start..].sort_unstable();
-    // A half-plane contributes one edge to a convex cell; dedup is defensive only.
-    let mut w = start;
-    for r in start..out.len() {
-        if w == start || out[w - 1] != out[r] {
-            out[w] = out[r];
-            w += 1;
-        }
+    sort_neighbors(out, start);
+}
+
+/// The edge label of the truncating chord of [`hull_fan`] (never a real edge of Q).
+const CHORD: EdgeSource = EdgeSource::Boundary(usize::MAX);
+
+/// A hull site's cell as its fan clipped by Q: the finite circumcentres (counter-
+/// clockwise from the triangle on the next hull edge to the one on the previous), closed
+/// by the two Voronoi rays (perpendicular to the hull edges, outwards) cut off far
+/// beyond Q by a chord. Used only when it is certainly exact: every circumcentre near Q,
+/// the polygon convex and Q entirely on the inner side of the chord; otherwise (and if
+/// anything of the chord survived) `false`, and the caller clips Q by the bisectors.
+/// The cell is left in `ws.vertices`/`ws.sources`.
+#[allow(clippy::too_many_arguments)]
+fn hull_fan(
+    ring: &[(Point, usize)],
+    fan: &Fan,
+    p: Point,
+    mesh: &Mesh,
+    region: &ConvexPolygon,
+    merge2: f64,
+    merge: f64,
+    ws: &mut CellWorkspace,
+) -> bool {
+    let m = ring.len();
+    let g = fan.ghost_at;
+    if g >= m || m < 2 {
+        return false;
     }
-    out.truncate(w);
+    // Finite entries from g + 1 to g - 1 (cyclic); the ring's labels are ranks.
+    let before = if g == 0 { m - 1 } else { g - 1 };
+    let after = if g + 1 == m { 0 } else { g + 1 };
+    let (p_rank_u, w_rank) = (ring[before].1, ring[g].1);
+    let (c_u, c_w) = (ring[before].0, ring[after].0);
+    let (u, w) = (mesh.pos[p_rank_u], mesh.pos[w_rank]);
+    let outward = |a: Point, b: Point| {
+        let d = b - a;
+        Vector::new(d.y, -d.x) / d.norm()
+    };
+    let (n_u, n_w) = (outward(u, p), outward(p, w));
+    // The exterior angle at p is at most 120 degrees: the chord then lies far out.
+    if n_u.dot(&n_w) < -0.5 {
+        return false;
+    }
+    let reach = 16.0 * region.scale();
+    let (f1, f2) = (c_u + n_u * reach, c_w + n_w * reach);
+    let cross = |a: Vector, b: Vector| a.x * b.y - a.y * b.x;
+    let chord = f2 - f1;
+    if cross(f1 - c_u, chord) <= 0.0
+        || cross(chord, c_w - f2) <= 0.0
+        || region
+            .vertices()
+            .iter()
+            .any(|&v| cross(chord, v - f1) <= 0.0)
+    {
+        return false;
+    }
+    ws.vertices.clear();
+    ws.sources.clear();
+    let mut last = Point::new(f64::NAN, f64::NAN);
+    for idx in 1..m {
+        let k = (g + idx) % m;
+        let (c, rj) = ring[k];
+        // Centres within the merge distance (nearly cocircular sites): the rays would
+        // start from a merged vertex, off their bisectors by up to the merge distance,
+        // and disagree with the neighbours' cells by that much along their whole
+        // length. Clipping by the bisectors places those edges exactly.
+        if (c - last).norm_squared() <= merge2 {
+            return false;
+        }
+        ws.vertices.push(c);
+        ws.sources.push(EdgeSource::Generator(mesh.robot[rj]));
+        last = c;
+    }
+    ws.vertices.push(f1);
+    ws.sources.push(CHORD);
+    ws.vertices.push(f2);
+    ws.sources.push(EdgeSource::Generator(mesh.robot[w_rank]));
+    for (k, plane) in mesh.planes.iter().enumerate() {
+        ws.clip_by(plane, EdgeSource::Boundary(k), merge);
+    }
+    ws.vertices.len() >= 3 && !ws.sources.contains(&CHORD)
+}
+
+/// Sort `out[start..]` (a cell's neighbours: about six) and drop duplicates (defensive:
+/// a half-plane contributes one edge to a convex cell). Up to eight entries are padded to
+/// eight and sorted by a fixed network of branch-free compare-exchanges: the order of
+/// neighbour indices is random, so a comparison sort's branches would mispredict about
+/// once per entry. Longer lists by insertion.
+fn sort_neighbors(out: &mut Vec<usize>, start: usize) {
+    let n = out.len() - start;
+    let mut dup = false;
+    if n <= 8 {
+        // Pad with eight sentinels (a fixed-size copy: no call) and sort the first eight.
+        out.extend_from_slice(&[usize::MAX; 8]);
+        let mut w: [usize; 8] = out[start..start + 8].try_into().expect("eight entries");
+        let [
+            mut a0,
+            mut a1,
+            mut a2,
+            mut a3,
+            mut a4,
+            mut a5,
+            mut a6,
+            mut a7,
+        ] = w;
+        // Batcher's 19-comparator network for eight inputs, unrolled.
+        macro_rules! cx {
+            ($x:ident, $y:ident) => {
+                let (lo, hi) = ($x.min($y), $x.max($y));
+                $x = lo;
+                $y = hi;
+            };
+        }
+        cx!(a0, a1);
+        cx!(a2, a3);
+        cx!(a4, a5);
+        cx!(a6, a7);
+        cx!(a0, a2);
+        cx!(a1, a3);
+        cx!(a4, a6);
+        cx!(a5, a7);
+        cx!(a1, a2);
+        cx!(a5, a6);
+        cx!(a0, a4);
+        cx!(a3, a7);
+        cx!(a1, a5);
+        cx!(a2, a6);
+        cx!(a1, a4);
+        cx!(a3, a6);
+        cx!(a2, a4);
+        cx!(a3, a5);
+        cx!(a3, a4);
+        w = [a0, a1, a2, a3, a4, a5, a6, a7];
+        for k in 1..8 {
+            dup |= (w[k] == w[k - 1]) & (w[k] != usize::MAX);
+        }
+        out[start..start + 8].copy_from_slice(&w);
+        out.truncate(start + n);
+    } else {
+        let list = &mut out[start..];
+        for k in 1..n {
+            let item = list[k];
+            let mut m = k;
+            while m > 0 && item < list[m - 1] {
+                list[m] = list[m - 1];
+                m -= 1;
+            }
+            list[m] = item;
+        }
+        dup = list.windows(2).any(|w| w[0] == w[1]);
+    }
+    if dup {
+        let mut w = start;
+        for r in start..out.len() {
+            if w == start || out[w - 1] != out[r] {
+                out[w] = out[r];
+                w += 1;
+            }
+        }
+        out.truncate(w);
+    }
 }
 
 fn touches_boundary(vertices: &[Point], sources: &[EdgeSource], tol: f64) -> bool {
@@ -331,6 +601,65 @@ fn touches_boundary(vertices: &[Point], sources: &[EdgeSource], tol: f64) -> boo
         .iter()
         .enumerate()
         .any(|(k, s)| matches!(s, EdgeSource::Boundary(_)) && edge_length2(vertices, k) > tol * tol)
+}
+
+/// Append the fan of circumcentres `ring` (counter-clockwise; edge k, to the next
+/// centre, lies on the bisector with the site of rank `ring[k].1`, generator
+/// `robot[ring[k].1]`) as a cell, merging centres
+/// closer than `merge2.sqrt()` as the clipper does (the surviving vertex takes the later
+/// edge's label). The cell starts at its lexicographically smallest centre, `ring[k0]`
+/// (backed up to the first of a run of equal ones), so that it depends on positions
+/// only, not on where the walk began. Returns `false`, appending nothing, if fewer than three vertices remain.
+fn emit_fan(
+    ring: &[(Point, usize)],
+    mut k0: usize,
+    robot: &[usize],
+    merge2: f64,
+    vertices: &mut Vec<Point>,
+    sources: &mut Vec<EdgeSource>,
+) -> bool {
+    let m = ring.len();
+    if m < 3 {
+        return false;
+    }
+    let lex = |a: Point, b: Point| a.x.total_cmp(&b.x).then_with(|| a.y.total_cmp(&b.y));
+    let best = ring[k0].0;
+    // Back up to the start of a run of centres equal to the smallest.
+    for _ in 1..m {
+        let prev = if k0 == 0 { m - 1 } else { k0 - 1 };
+        if lex(ring[prev].0, best).is_ne() {
+            break;
+        }
+        k0 = prev;
+    }
+    let start = vertices.len();
+    let mut last = Point::new(f64::NAN, f64::NAN);
+    for idx in 0..m {
+        let k = if k0 + idx < m { k0 + idx } else { k0 + idx - m };
+        let (c, rj) = ring[k];
+        let label = EdgeSource::Generator(robot[rj]);
+        // (NaN for the first vertex: the comparison is false.)
+        if (c - last).norm_squared() <= merge2 {
+            *sources.last_mut().expect("a vertex was pushed") = label;
+            continue;
+        }
+        vertices.push(c);
+        sources.push(label);
+        last = c;
+    }
+    // A last vertex that duplicates the first is dropped with its (degenerate) edge.
+    while vertices.len() > start + 1
+        && (vertices[vertices.len() - 1] - vertices[start]).norm_squared() <= merge2
+    {
+        vertices.pop();
+        sources.pop();
+    }
+    if vertices.len() < start + 3 {
+        vertices.truncate(start);
+        sources.truncate(start);
+        return false;
+    }
+    true
 }
 
 /// Uniform bucket grid over the region's bounding box.
@@ -351,11 +680,15 @@ impl Grid {
     /// candidates) large enough that the security radius is usually covered after it.
     const SITES_PER_BUCKET: f64 = 2.0;
 
+    /// Bucket the generators (in bucket order; within a bucket in input order until
+    /// [`Grid::sort_buckets`]).
     fn build(&mut self, region: &ConvexPolygon, generators: &[Point]) {
         let (lo, hi) = region.bounding_box();
         let (w, ht) = (hi.x - lo.x, hi.y - lo.y);
         let buckets = (generators.len() as f64 / Self::SITES_PER_BUCKET).max(1.0);
-        let h = (w * ht / buckets).sqrt().max(w.max(ht) / buckets.max(1.0).sqrt() * 1e-3);
+        let h = (w * ht / buckets)
+            .sqrt()
+            .max(w.max(ht) / buckets.max(1.0).sqrt() * 1e-3);
         self.origin = lo;
         self.h = h;
         self.inv_h = 1.0 / h;
@@ -382,12 +715,19 @@ impl Grid {
             self.items[*slot] = (p, i);
             *slot += 1;
         }
-        // Bucket contents in position order (not index order), so that the candidate
-        // order, and with it every rounding, depends on positions only.
-        for b in 0..nb {
+    }
+
+    /// Bucket contents in position order (not index order), so that the candidate
+    /// order, and with it every rounding, depends on positions only.
+    fn sort_buckets(&mut self) {
+        for b in 0..self.nx * self.ny {
             let bucket = &mut self.items[self.start[b]..self.start[b + 1]];
             if bucket.len() > 1 {
-                bucket.sort_unstable_by(|a, c| a.0.x.total_cmp(&c.0.x).then_with(|| a.0.y.total_cmp(&c.0.y)));
+                bucket.sort_unstable_by(|a, c| {
+                    a.0.x
+                        .total_cmp(&c.0.x)
+                        .then_with(|| a.0.y.total_cmp(&c.0.y))
+                });
             }
         }
     }
@@ -453,7 +793,15 @@ impl Grid {
     }
 
     /// Queue the sites of the block of rings `0..=r` around `(bx, by)`.
-    fn queue_block(&self, p: Point, bx: usize, by: usize, r: usize, skip: usize, out: &mut Vec<(f64, Point, usize)>) {
+    fn queue_block(
+        &self,
+        p: Point,
+        bx: usize,
+        by: usize,
+        r: usize,
+        skip: usize,
+        out: &mut Vec<(f64, Point, usize)>,
+    ) {
         let (bx, by, r) = (bx as isize, by as isize, r as isize);
         for y in by - r..=by + r {
             self.queue_row(p, bx - r, bx + r, y, f64::INFINITY, skip, out);
@@ -504,6 +852,13 @@ impl Grid {
 /// generators whose cells share an edge of positive length with V_i (longer than
 /// `Tolerances::edge_length × scale(Q)`), and the relation is symmetric by construction.
 ///
+/// Computed through the Delaunay triangulation (insertion in bucketed Hilbert order:
+/// expected O(n) for well-spread generators, slower for strongly clustered ones), with
+/// the bucket-grid clipping route as the fallback; see the module documentation. Cells that are fans of
+/// circumcentres start at their lexicographically smallest vertex and every circumcentre
+/// is computed from the positions of its triangle only, so cells do not depend on the
+/// order of the generators (bit for bit, for inputs without four cocircular generators).
+///
 /// # Edge cases
 /// - n = 1: the cell is Q; no neighbours; it touches the boundary.
 /// - n = 2, collinear generators, generators on the boundary of Q (within
@@ -532,15 +887,37 @@ pub struct VoronoiPartition {
     generators: Vec<Point>,
     vertices: Vec<Point>,
     sources: Vec<EdgeSource>,
-    /// `vertices[cell_range[i].0..cell_range[i].1]` is cell i (cells are stored in the
-    /// order they were computed, which is bucket order, for memory locality).
-    cell_range: Vec<(usize, usize)>,
-    neighbor_range: Vec<(usize, usize)>,
+    /// Cell i is `slots[slot_of[i]]`: cells are stored in the order they were computed
+    /// (Hilbert or bucket order), so that the passes over them, and over neighbouring
+    /// cells, run through nearby memory.
+    slots: Vec<Slot>,
+    slot_of: Vec<usize>,
     neighbors: Vec<usize>,
-    touches_boundary: Vec<bool>,
     grid: Grid,
     work: CellWorkspace,
+    mesh: Mesh,
+    ring: Vec<(Point, usize)>,
+    /// Pairs (i, j) where cell i's edge with j is between one and two edge tolerances
+    /// long (the Delaunay route's candidates for an asymmetric neighbour relation).
+    short: Vec<(usize, usize)>,
+    /// Neighbour pairs (a, b) to add (b to a's list), and the buffer the lists are
+    /// rebuilt in.
+    missing: Vec<(usize, usize)>,
+    rebuilt: Vec<usize>,
 }
+
+/// Where one cell's data is: `vertices[cell.0..cell.1]`, `neighbors[nbr.0..nbr.1]`.
+#[derive(Debug, Default, Clone, Copy)]
+struct Slot {
+    robot: usize,
+    cell: (usize, usize),
+    nbr: (usize, usize),
+    touches_boundary: bool,
+}
+
+/// Below this many generators the bucket-grid route is used: the triangulation's fixed
+/// costs do not pay off (measured: see `benches/voronoi.rs`).
+const DELAUNAY_MIN_GENERATORS: usize = 3;
 
 impl VoronoiPartition {
     /// The partition of `region` for `generators`. See the type's documentation.
@@ -553,8 +930,10 @@ impl VoronoiPartition {
         Ok(v)
     }
 
-    /// Recompute in place for new generator positions, reusing every buffer (a control
-    /// loop calls this each step and allocates nothing once warm).
+    /// Recompute in place for new generator positions, reusing every buffer, the
+    /// triangulation's included (a control loop calls this each step and allocates
+    /// nothing once warm, for the same number of generators and region; the Hilbert
+    /// order of the buckets is recomputed, once, when either changes).
     ///
     /// # Errors
     /// As [`VoronoiPartition::new`]. On error the partition is left empty.
@@ -574,19 +953,28 @@ impl VoronoiPartition {
         self.generators.clear();
         self.vertices.clear();
         self.sources.clear();
-        self.cell_range.clear();
-        self.neighbor_range.clear();
+        self.slots.clear();
+        self.slot_of.clear();
         self.neighbors.clear();
-        self.touches_boundary.clear();
     }
 
-    fn compute(&mut self, region: &ConvexPolygon, generators: &[Point]) -> Result<(), GeometryError> {
+    fn compute(
+        &mut self,
+        region: &ConvexPolygon,
+        generators: &[Point],
+    ) -> Result<(), GeometryError> {
         self.clear();
         if generators.is_empty() {
             return Err(GeometryError::NoGenerators);
         }
+        // Quick test: inside every edge line means inside Q. The exact check, which also
+        // names the error, only for the points that fail it (outside, on the boundary,
+        // or not finite).
+        self.mesh.set_region(region);
         for (i, &p) in generators.iter().enumerate() {
-            check_generator(region, i, p)?;
+            if !self.mesh.planes.iter().all(|pl| pl.value(p) <= 0.0) {
+                check_generator(region, i, p)?;
+            }
         }
         let tol = *region.tolerances();
         let scale = region.scale();
@@ -596,11 +984,158 @@ impl VoronoiPartition {
             tol.edge_length * scale,
         );
         self.generators.extend_from_slice(generators);
-        self.grid.build(region, generators);
         let n = generators.len();
-        self.cell_range.resize(n, (0, 0));
-        self.neighbor_range.resize(n, (0, 0));
-        self.touches_boundary.resize(n, false);
+        self.slot_of.resize(n, 0);
+        // Capacity for every output: a bounded cell has at most (its Voronoi degree +
+        // the number of Q's edges it meets + 1) vertices, the degrees of a planar Voronoi
+        // diagram sum to less than 6n, and Q's edges are split among at most n + k
+        // cells. Reserving the bound once keeps `recompute` free of allocation when the
+        // configuration changes (no reallocation when one step needs a few more vertices
+        // than the last). Scratch lists get room for cells of high degree.
+        let k = region.vertices().len();
+        self.vertices.reserve(8 * n + 2 * k + 16);
+        self.sources.reserve(8 * n + 2 * k + 16);
+        self.neighbors.reserve(6 * n + 16);
+        self.rebuilt.reserve(6 * n + 16);
+        self.slots.reserve(n);
+        self.ring.reserve(64);
+        self.short.reserve(64);
+        self.missing.reserve(64);
+        self.short.clear();
+        let fast = n >= DELAUNAY_MIN_GENERATORS
+            && self.mesh.build(region, generators, coincident)
+            && self.compute_from_mesh(region, merge, edge_tol);
+        if fast {
+            // Only an edge within rounding of the tolerance can be seen from one side
+            // only: one seen longer than twice the tolerance from i is longer than the
+            // tolerance from j too (vertex errors are orders of magnitude smaller).
+            self.missing.clear();
+            for &(i, j) in &self.short {
+                if self.neighbors(j).binary_search(&i).is_err() {
+                    self.missing.push((j, i));
+                }
+            }
+            self.add_missing_neighbors();
+        } else {
+            self.vertices.clear();
+            self.sources.clear();
+            self.neighbors.clear();
+            self.slots.clear();
+            self.compute_from_grid(region, coincident, merge, edge_tol)?;
+            self.symmetrise_neighbors();
+        }
+        Ok(())
+    }
+
+    /// The Delaunay route (see [`crate::delaunay`]). A site's cell is
+    /// - interior, every circumcentre inside Q: the fan of its circumcentres;
+    /// - interior, every circumcentre within `scale` of Q's bounding box (so accurate):
+    ///   the fan clipped by Q's edges;
+    /// - otherwise (on the hull, or a sliver's far circumcentre): Q clipped by the
+    ///   bisectors of its Delaunay neighbours.
+    ///
+    /// Sites are taken in rank (Hilbert) order, so that consecutive sites, their
+    /// triangles and their cells are near each other in memory. Returns `false` (output
+    /// incomplete) if the mesh turns out inconsistent.
+    fn compute_from_mesh(&mut self, region: &ConvexPolygon, merge: f64, edge_tol: f64) -> bool {
+        let n = self.generators.len();
+        let mesh = &self.mesh;
+        let ws = &mut self.work;
+        let ring = &mut self.ring;
+        let limit = mesh.centres.len();
+        let merge2 = merge * merge;
+        for r in 0..n {
+            let (p, i) = (mesh.pos[r], mesh.robot[r]);
+            ring.clear();
+            let Some(fan) = mesh.fan(r, ring, limit) else {
+                return false;
+            };
+            let start = self.vertices.len();
+            let mut done = false;
+            let mut touches = true;
+            if !fan.on_hull && fan.outside == 0 {
+                done = emit_fan(
+                    ring,
+                    fan.smallest,
+                    &mesh.robot,
+                    merge2,
+                    &mut self.vertices,
+                    &mut self.sources,
+                );
+                touches = !done;
+            } else if !fan.on_hull && fan.all_near {
+                ws.vertices.clear();
+                ws.sources.clear();
+                if emit_fan(
+                    ring,
+                    fan.smallest,
+                    &mesh.robot,
+                    merge2,
+                    &mut ws.vertices,
+                    &mut ws.sources,
+                ) {
+                    // Only the edges of Q that some centre is not inside of can cut.
+                    for (k, plane) in mesh.planes.iter().enumerate() {
+                        if fan.outside == u32::MAX || fan.outside & (1 << (k & 31)) != 0 {
+                            ws.clip_by(plane, EdgeSource::Boundary(k), merge);
+                        }
+                    }
+                    if ws.vertices.len() >= 3 {
+                        self.vertices.extend_from_slice(&ws.vertices);
+                        self.sources.extend_from_slice(&ws.sources);
+                        done = true;
+                    }
+                }
+            }
+            if !done && fan.on_hull && fan.all_near {
+                done = hull_fan(ring, &fan, p, mesh, region, merge2, merge, ws);
+                if done {
+                    self.vertices.extend_from_slice(&ws.vertices);
+                    self.sources.extend_from_slice(&ws.sources);
+                }
+            }
+            if !done {
+                ws.reset(region, p);
+                for &(_, rj) in ring.iter() {
+                    let q = mesh.pos[rj];
+                    ws.candidates
+                        .push(((q - p).norm_squared(), q, mesh.robot[rj]));
+                }
+                ws.clip_neighbors(p, merge);
+                self.vertices.extend_from_slice(&ws.vertices);
+                self.sources.extend_from_slice(&ws.sources);
+            }
+            let (vs, ss) = (&self.vertices[start..], &self.sources[start..]);
+            let nstart = self.neighbors.len();
+            neighbors_of(
+                vs,
+                ss,
+                edge_tol,
+                &mut self.neighbors,
+                Some((i, &mut self.short)),
+            );
+            self.slot_of[i] = self.slots.len();
+            self.slots.push(Slot {
+                robot: i,
+                cell: (start, self.vertices.len()),
+                nbr: (nstart, self.neighbors.len()),
+                touches_boundary: touches && touches_boundary(vs, ss, edge_tol),
+            });
+        }
+        true
+    }
+
+    /// The bucket-grid route: every cell is Q clipped by the sites within its security
+    /// radius, found ring by ring.
+    fn compute_from_grid(
+        &mut self,
+        region: &ConvexPolygon,
+        coincident: f64,
+        merge: f64,
+        edge_tol: f64,
+    ) -> Result<(), GeometryError> {
+        self.grid.build(region, &self.generators);
+        self.grid.sort_buckets();
         let grid = &self.grid;
         let ws = &mut self.work;
         // Sites in bucket order: neighbouring sites' buckets stay in cache.
@@ -621,13 +1156,22 @@ impl VoronoiPartition {
             let start = self.vertices.len();
             self.vertices.extend_from_slice(&ws.vertices);
             self.sources.extend_from_slice(&ws.sources);
-            self.cell_range[i] = (start, self.vertices.len());
-            let start = self.neighbors.len();
-            neighbors_of(&ws.vertices, &ws.sources, edge_tol, &mut self.neighbors);
-            self.neighbor_range[i] = (start, self.neighbors.len());
-            self.touches_boundary[i] = touches_boundary(&ws.vertices, &ws.sources, edge_tol);
+            let nstart = self.neighbors.len();
+            neighbors_of(
+                &ws.vertices,
+                &ws.sources,
+                edge_tol,
+                &mut self.neighbors,
+                None,
+            );
+            self.slot_of[i] = self.slots.len();
+            self.slots.push(Slot {
+                robot: i,
+                cell: (start, self.vertices.len()),
+                nbr: (nstart, self.neighbors.len()),
+                touches_boundary: touches_boundary(&ws.vertices, &ws.sources, edge_tol),
+            });
         }
-        self.symmetrise_neighbors();
         Ok(())
     }
 
@@ -636,30 +1180,42 @@ impl VoronoiPartition {
     /// for both (the longer view wins). The common case (already symmetric) costs one
     /// scan of the small lists and allocates nothing.
     fn symmetrise_neighbors(&mut self) {
-        let n = self.generators.len();
-        let mut missing: Vec<(usize, usize)> = Vec::new();
-        for i in 0..n {
-            for &j in self.neighbors(i) {
+        self.missing.clear();
+        // In storage order: a cell's neighbours are stored nearby.
+        for slot in &self.slots {
+            let i = slot.robot;
+            for &j in &self.neighbors[slot.nbr.0..slot.nbr.1] {
                 if self.neighbors(j).binary_search(&i).is_err() {
-                    missing.push((j, i));
+                    self.missing.push((j, i));
                 }
             }
         }
-        if missing.is_empty() {
+        self.add_missing_neighbors();
+    }
+
+    /// Add the neighbour pairs `(a, b)` in `self.missing` (b becomes a neighbour of a),
+    /// rebuilding the neighbour lists in a reused buffer.
+    fn add_missing_neighbors(&mut self) {
+        if self.missing.is_empty() {
             return;
         }
-        let mut lists: Vec<Vec<usize>> = (0..n).map(|i| self.neighbors(i).to_vec()).collect();
-        for (a, b) in missing {
-            lists[a].push(b);
+        // By the slot of a, so that the additions are met in storage order.
+        let slot_of = &self.slot_of;
+        self.missing.sort_unstable_by_key(|&(a, b)| (slot_of[a], b));
+        self.rebuilt.clear();
+        let mut m = 0;
+        for slot in &mut self.slots {
+            let start = self.rebuilt.len();
+            self.rebuilt
+                .extend_from_slice(&self.neighbors[slot.nbr.0..slot.nbr.1]);
+            while m < self.missing.len() && self.missing[m].0 == slot.robot {
+                self.rebuilt.push(self.missing[m].1);
+                m += 1;
+            }
+            sort_neighbors(&mut self.rebuilt, start);
+            slot.nbr = (start, self.rebuilt.len());
         }
-        self.neighbors.clear();
-        for (i, mut l) in lists.into_iter().enumerate() {
-            l.sort_unstable();
-            l.dedup();
-            let start = self.neighbors.len();
-            self.neighbors.extend_from_slice(&l);
-            self.neighbor_range[i] = (start, self.neighbors.len());
-        }
+        std::mem::swap(&mut self.neighbors, &mut self.rebuilt);
     }
 
     /// Number of cells (= generators).
@@ -682,7 +1238,7 @@ impl VoronoiPartition {
     /// # Panics
     /// If `i >= self.len()`.
     pub fn cell(&self, i: usize) -> PolygonView<'_> {
-        let (a, b) = self.cell_range[i];
+        let (a, b) = self.slots[self.slot_of[i]].cell;
         PolygonView::new_unchecked(&self.vertices[a..b])
     }
 
@@ -697,19 +1253,19 @@ impl VoronoiPartition {
 
     /// What made each edge of cell i (edge k runs from vertex k to k + 1).
     pub fn edge_sources(&self, i: usize) -> &[EdgeSource] {
-        let (a, b) = self.cell_range[i];
+        let (a, b) = self.slots[self.slot_of[i]].cell;
         &self.sources[a..b]
     }
 
     /// The Voronoi neighbours of i, sorted by index.
     pub fn neighbors(&self, i: usize) -> &[usize] {
-        let (a, b) = self.neighbor_range[i];
+        let (a, b) = self.slots[self.slot_of[i]].nbr;
         &self.neighbors[a..b]
     }
 
     /// Whether cell i shares a segment of positive length with the boundary of Q.
     pub fn touches_boundary(&self, i: usize) -> bool {
-        self.touches_boundary[i]
+        self.slots[self.slot_of[i]].touches_boundary
     }
 
     /// The length of the edge cells i and j share (0 when they are not neighbours).
@@ -725,3 +1281,31 @@ impl VoronoiPartition {
     }
 }
 
+#[cfg(test)]
+mod tests {
+    use super::sort_neighbors;
+
+    #[test]
+    fn small_sort_sorts() {
+        let check = |v: Vec<usize>| {
+            let mut out = vec![7, 7];
+            out.extend_from_slice(&v);
+            let mut w = v.clone();
+            sort_neighbors(&mut out, 2);
+            w.sort_unstable();
+            w.dedup();
+            assert_eq!(out[..2], [7, 7]);
+            assert_eq!(out[2..], w[..]);
+        };
+        // Every 0/1 input of every length up to 8 (the 0-1 principle), distinct and
+        // repeated entries, and longer lists.
+        for n in 0..=8usize {
+            for bits in 0..1u32 << n {
+                check((0..n).map(|k| ((bits >> k) & 1) as usize).collect());
+                check((0..n).map(|k| 2 * k + ((bits >> k) & 1) as usize).collect());
+            }
+        }
+        check((0..40).map(|k| (k * 7919) % 41).collect());
+        check((0..40).map(|k| (k * 7919) % 13).collect());
+    }
+}

@@ -739,20 +739,43 @@ mod tests {
             assert_eq!(Scenario::from_toml(&s.to_toml()).unwrap(), s, "{name}");
         }
         // One shared initial configuration for all four.
-        let a = builtin("nonadaptive-basic").unwrap().prepare().unwrap().positions;
-        let b = builtin("adaptive-ladybug").unwrap().prepare().unwrap().positions;
+        let a = builtin("nonadaptive-basic")
+            .unwrap()
+            .prepare()
+            .unwrap()
+            .positions;
+        let b = builtin("adaptive-ladybug")
+            .unwrap()
+            .prepare()
+            .unwrap()
+            .positions;
         assert_eq!(a, b);
     }
 
     #[test]
     fn unknown_keys_and_bad_values_are_named() {
         let text = builtin("nonadaptive-basic").unwrap().to_toml();
-        let e = Scenario::from_toml(&text.replace("[controller]", "[controller]\nspeed = 3")).unwrap_err();
+        let e = Scenario::from_toml(&text.replace("[controller]", "[controller]\nspeed = 3"))
+            .unwrap_err();
         assert!(e.to_string().contains("speed"), "{e}");
         assert!(!e.to_string().contains('\n'));
-        let e = Scenario::from_toml(&text.replace("dt = 0.01", "dt = 0.0")).unwrap().prepare().unwrap_err();
-        assert!(matches!(&e, ScenarioError::Invalid { field, .. } if field == "integrator.dt"), "{e}");
-        let e = Scenario::from_toml(&text.replace("kind = \"euler\"", "kind = \"semi-implicit-euler\"")).unwrap().prepare().unwrap_err();
-        assert!(matches!(&e, ScenarioError::Invalid { field, .. } if field == "integrator.kind"), "{e}");
+        let e = Scenario::from_toml(&text.replace("dt = 0.01", "dt = 0.0"))
+            .unwrap()
+            .prepare()
+            .unwrap_err();
+        assert!(
+            matches!(&e, ScenarioError::Invalid { field, .. } if field == "integrator.dt"),
+            "{e}"
+        );
+        let e = Scenario::from_toml(
+            &text.replace("kind = \"euler\"", "kind = \"semi-implicit-euler\""),
+        )
+        .unwrap()
+        .prepare()
+        .unwrap_err();
+        assert!(
+            matches!(&e, ScenarioError::Invalid { field, .. } if field == "integrator.kind"),
+            "{e}"
+        );
     }
 }
