@@ -5,7 +5,7 @@ use crate::explore::Explored;
 use crate::output::{PE_THRESHOLD, Record, RunOutput};
 use crate::scenario::{Density, Prepared};
 use ladybug_adaptation::AdaptiveSimulation;
-use ladybug_control::NonAdaptiveSimulation;
+use ladybug_control::{BasisDensity, NonAdaptiveSimulation};
 use ladybug_geometry::{Point, VoronoiPartition};
 
 fn to_xy(p: &[Point]) -> Vec<[f64; 2]> {
@@ -35,6 +35,129 @@ fn gaussian_centres(d: &Density) -> Vec<[f64; 2]> {
     }
 }
 
+/// What the recording loop needs from either kind of simulation.
+trait Runner {
+    fn step(&mut self) -> Result<(), ladybug_control::ControlError>;
+    fn time(&self) -> f64;
+    fn positions(&self) -> Vec<Point>;
+    /// The metrics at the current state (the explored fraction is filled in by the loop).
+    fn metrics(&mut self) -> Result<Record, ladybug_control::ControlError>;
+}
+
+impl Runner for NonAdaptiveSimulation<Density> {
+    fn step(&mut self) -> Result<(), ladybug_control::ControlError> {
+        NonAdaptiveSimulation::step(self)
+    }
+    fn time(&self) -> f64 {
+        NonAdaptiveSimulation::time(self)
+    }
+    fn positions(&self) -> Vec<Point> {
+        NonAdaptiveSimulation::positions(self)
+    }
+    fn metrics(&mut self) -> Result<Record, ladybug_control::ControlError> {
+        let s = self.snapshot()?;
+        Ok(Record {
+            time: self.time(),
+            cost: s.cost,
+            lyapunov: None,
+            mean_true_error: s.mean_error,
+            mean_estimated_error: None,
+            min_pe_eigenvalue: None,
+            pe_robots: None,
+            mean_parameter_error: None,
+            min_explored_fraction: 0.0,
+        })
+    }
+}
+
+impl Runner for AdaptiveSimulation<BasisDensity> {
+    fn step(&mut self) -> Result<(), ladybug_control::ControlError> {
+        AdaptiveSimulation::step(self)
+    }
+    fn time(&self) -> f64 {
+        AdaptiveSimulation::time(self)
+    }
+    fn positions(&self) -> Vec<Point> {
+        AdaptiveSimulation::positions(self)
+    }
+    fn metrics(&mut self) -> Result<Record, ladybug_control::ControlError> {
+        let m = AdaptiveSimulation::metrics(self)?;
+        Ok(Record {
+            time: self.time(),
+            cost: m.cost,
+            lyapunov: Some(m.lyapunov),
+            mean_true_error: m.mean_true_error,
+            mean_estimated_error: Some(m.mean_estimated_error),
+            min_pe_eigenvalue: Some(m.min_pe_eigenvalue()),
+            pe_robots: Some(m.pe_robots(PE_THRESHOLD)),
+            mean_parameter_error: Some(m.mean_parameter_error),
+            min_explored_fraction: 0.0,
+        })
+    }
+}
+
+/// A record, checked: no NaN or infinity ever reaches an output.
+fn checked(r: Record) -> Result<Record, SimError> {
+    let vals = [
+        Some(r.cost),
+        r.lyapunov,
+        Some(r.mean_true_error),
+        r.mean_estimated_error,
+        r.min_pe_eigenvalue,
+        r.mean_parameter_error,
+        Some(r.min_explored_fraction),
+    ];
+    if vals.iter().flatten().all(|v| v.is_finite()) {
+        Ok(r)
+    } else {
+        Err(SimError::NonFinite { time: r.time })
+    }
+}
+
+/// Records, recorded positions, final positions.
+type Driven = (Vec<Record>, Vec<Vec<[f64; 2]>>, Vec<Point>);
+
+/// Step `sim` `steps` times, tracking the explored area every step and recording every
+/// `every` steps (and at t = 0 and the end). Returns the records, the recorded positions
+/// and the final positions.
+fn drive(
+    sim: &mut dyn Runner,
+    steps: usize,
+    every: usize,
+    explored: &mut Explored,
+    progress: &(dyn Fn(f64) + Sync),
+) -> Result<Driven, SimError> {
+    let fail = |sim: &dyn Runner, e| SimError::Step {
+        time: sim.time(),
+        source: e,
+    };
+    let mut records = Vec::with_capacity(steps / every + 2);
+    let mut trajectory = Vec::with_capacity(steps / every + 2);
+    let mut record =
+        |sim: &mut dyn Runner, explored: &Explored, at: &[Point]| -> Result<(), SimError> {
+            let mut r = sim.metrics().map_err(|e| fail(sim, e))?;
+            r.min_explored_fraction = explored.min_fraction();
+            records.push(checked(r)?);
+            trajectory.push(to_xy(at));
+            Ok(())
+        };
+    let mut prev = sim.positions();
+    record(sim, explored, &prev)?;
+    for k in 1..=steps {
+        sim.step().map_err(|e| fail(sim, e))?;
+        let now = sim.positions();
+        for (i, (a, b)) in prev.iter().zip(&now).enumerate() {
+            explored.add_segment(i, *a, *b);
+        }
+        prev = now;
+        if k % every == 0 || k == steps {
+            record(sim, explored, &prev)?;
+            progress(k as f64 / steps as f64);
+        }
+    }
+    Ok((records, trajectory, prev))
+}
+
 /// Run a prepared scenario to its duration, calling `progress(fraction)` now and then.
 ///
 /// # Errors
@@ -43,28 +166,13 @@ fn gaussian_centres(d: &Density) -> Vec<[f64; 2]> {
 pub fn run(p: &Prepared, progress: &(dyn Fn(f64) + Sync)) -> Result<RunOutput, SimError> {
     let it = &p.scenario.integrator;
     let steps = (it.duration / it.dt).round() as usize;
-    let mut records = Vec::with_capacity(steps / it.record_every + 2);
-    let mut trajectory = Vec::with_capacity(steps / it.record_every + 2);
     let mut explored = Explored::new(&p.region, &p.positions);
     let n = p.positions.len();
-    let check = |r: &Record| -> Result<(), SimError> {
-        let vals = [
-            Some(r.cost),
-            r.lyapunov,
-            Some(r.mean_true_error),
-            r.mean_estimated_error,
-            r.min_pe_eigenvalue,
-            r.mean_parameter_error,
-            Some(r.min_explored_fraction),
-        ];
-        if vals.iter().flatten().all(|v| v.is_finite()) {
-            Ok(())
-        } else {
-            Err(SimError::NonFinite { time: r.time })
-        }
+    let start_error = |e| SimError::Step {
+        time: 0.0,
+        source: e,
     };
-    let final_positions;
-    match &p.adaptive {
+    let (records, trajectory, final_positions) = match &p.adaptive {
         None => {
             let mut sim = NonAdaptiveSimulation::new(
                 p.region.clone(),
@@ -76,53 +184,8 @@ pub fn run(p: &Prepared, progress: &(dyn Fn(f64) + Sync)) -> Result<RunOutput, S
                 it.dt,
                 it.allow_unstable,
             )
-            .map_err(|e| SimError::Step {
-                time: 0.0,
-                source: e,
-            })?;
-            let record = |sim: &mut NonAdaptiveSimulation<Density>,
-                          explored: &Explored|
-             -> Result<Record, SimError> {
-                let s = sim.snapshot().map_err(|e| SimError::Step {
-                    time: sim.time(),
-                    source: e,
-                })?;
-                Ok(Record {
-                    time: sim.time(),
-                    cost: s.cost,
-                    lyapunov: None,
-                    mean_true_error: s.mean_error,
-                    mean_estimated_error: None,
-                    min_pe_eigenvalue: None,
-                    pe_robots: None,
-                    mean_parameter_error: None,
-                    min_explored_fraction: explored.min_fraction(),
-                })
-            };
-            let r = record(&mut sim, &explored)?;
-            check(&r)?;
-            records.push(r);
-            trajectory.push(to_xy(&sim.positions()));
-            let mut prev = sim.positions();
-            for k in 1..=steps {
-                sim.step().map_err(|e| SimError::Step {
-                    time: sim.time(),
-                    source: e,
-                })?;
-                let now = sim.positions();
-                for i in 0..n {
-                    explored.add_segment(i, prev[i], now[i]);
-                }
-                prev = now;
-                if k % it.record_every == 0 || k == steps {
-                    let r = record(&mut sim, &explored)?;
-                    check(&r)?;
-                    records.push(r);
-                    trajectory.push(to_xy(&prev));
-                    progress(k as f64 / steps as f64);
-                }
-            }
-            final_positions = prev;
+            .map_err(start_error)?;
+            drive(&mut sim, steps, it.record_every, &mut explored, progress)?
         }
         Some(a) => {
             let Density::Basis(truth) = &p.density else {
@@ -141,55 +204,10 @@ pub fn run(p: &Prepared, progress: &(dyn Fn(f64) + Sync)) -> Result<RunOutput, S
                 it.dt,
                 it.allow_unstable,
             )
-            .map_err(|e| SimError::Step {
-                time: 0.0,
-                source: e,
-            })?;
-            let record = |sim: &mut AdaptiveSimulation<_>,
-                          explored: &Explored|
-             -> Result<Record, SimError> {
-                let m = sim.metrics().map_err(|e| SimError::Step {
-                    time: sim.time(),
-                    source: e,
-                })?;
-                Ok(Record {
-                    time: sim.time(),
-                    cost: m.cost,
-                    lyapunov: Some(m.lyapunov),
-                    mean_true_error: m.mean_true_error,
-                    mean_estimated_error: Some(m.mean_estimated_error),
-                    min_pe_eigenvalue: Some(m.min_pe_eigenvalue()),
-                    pe_robots: Some(m.pe_robots(PE_THRESHOLD)),
-                    mean_parameter_error: Some(m.mean_parameter_error),
-                    min_explored_fraction: explored.min_fraction(),
-                })
-            };
-            let r = record(&mut sim, &explored)?;
-            check(&r)?;
-            records.push(r);
-            trajectory.push(to_xy(&sim.positions()));
-            let mut prev = sim.positions();
-            for k in 1..=steps {
-                sim.step().map_err(|e| SimError::Step {
-                    time: sim.time(),
-                    source: e,
-                })?;
-                let now = sim.positions();
-                for i in 0..n {
-                    explored.add_segment(i, prev[i], now[i]);
-                }
-                prev = now;
-                if k % it.record_every == 0 || k == steps {
-                    let r = record(&mut sim, &explored)?;
-                    check(&r)?;
-                    records.push(r);
-                    trajectory.push(to_xy(&prev));
-                    progress(k as f64 / steps as f64);
-                }
-            }
-            final_positions = prev;
+            .map_err(start_error)?;
+            drive(&mut sim, steps, it.record_every, &mut explored, progress)?
         }
-    }
+    };
     let cells = VoronoiPartition::new(&p.region, &final_positions).map_err(|e| SimError::Step {
         time: it.duration,
         source: e.into(),
