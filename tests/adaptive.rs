@@ -421,3 +421,75 @@ proptest! {
         prop_assert!((fd - predicted).abs() <= 1e-7 * scale, "dV/dt: fd {} vs eq. 29 {} (scale {})", fd, predicted, scale);
     }
 }
+
+/// The semi-implicit step is a consistent discretisation of the same vector field as
+/// `evaluate()`: from one state, its increment of â must match the explicit Euler
+/// increment `dt · â̇` up to O(dt²). Implicit in `−γ Γ Λ â` only, the two differ by
+/// `dt² γ Γ Λ⁺ â̇`-sized terms (plus dt·γΓ·Λ̇ from using Λ⁺), so at dt = 1e-6 the relative
+/// difference is ~1e-6 · γ λmax(Γ) λmax(Λ); any term missing from the semi-implicit
+/// right-hand side (e.g. `−F_i â_i`) shows up at O(1) instead.
+#[test]
+fn semi_implicit_step_matches_the_vector_field() {
+    let m = 5;
+    let b = block_len(m);
+    let a = [0.1, 40.0, 0.1, 0.1, 60.0];
+    let gains =
+        AdaptationGains::new(1.0, vec![1.0; 5], 0.1, DataWeight::SpeedSquared, 0.0).unwrap();
+    let rule = Rule::default();
+    let mut warm = sim(
+        6,
+        11,
+        &a,
+        gains.clone(),
+        5.0,
+        AdaptiveIntegrator::SemiImplicitEuler,
+        0.01,
+        rule,
+    )
+    .unwrap();
+    for _ in 0..100 {
+        warm.step().unwrap();
+    }
+    let mut x = warm.state().to_vec();
+    for (i, blk) in x.chunks_exact_mut(b).enumerate() {
+        for (j, v) in blk[2..2 + m].iter_mut().enumerate() {
+            *v = a[j] + 0.5 + 0.1 * ((i + j) % 3) as f64;
+        }
+    }
+    let dt = 1e-6;
+    let mut s = sim(
+        6,
+        11,
+        &a,
+        gains,
+        5.0,
+        AdaptiveIntegrator::SemiImplicitEuler,
+        dt,
+        rule,
+    )
+    .unwrap();
+    s.set_state(&x).unwrap();
+    let rates = s.evaluate().unwrap().to_vec();
+    s.step().unwrap();
+    let after = s.state().to_vec();
+    let mut lmax: f64 = 0.0;
+    for i in 0..6 {
+        lmax = lmax.max(lambda_mat(&s, i, m).symmetric_eigenvalues().max());
+    }
+    for i in 0..6 {
+        let (mut diff, mut size) = (0.0f64, 0.0f64);
+        for j in 2..2 + m {
+            let semi = after[i * b + j] - x[i * b + j];
+            let explicit = dt * rates[i * b + j];
+            diff = diff.max((semi - explicit).abs());
+            size = size.max(explicit.abs());
+        }
+        // γ = λmax(Γ) = 1; 10× margin on the O(dt) relative term, plus rounding of the
+        // increments (ε |â| / |dt â̇|).
+        let bound = 10.0 * dt * lmax.max(1.0) * size + 1e-15 * 100.0;
+        assert!(
+            diff <= bound,
+            "robot {i}: semi-implicit increment differs from dt·â̇ by {diff:e} (size {size:e}, bound {bound:e})"
+        );
+    }
+}

@@ -5,7 +5,7 @@
 use crate::AdaptationGains;
 use ladybug_control::{BasisNetwork, GainMatrix, effective_exploration_gain};
 use ladybug_geometry::{ConvexPolygon, Point, PolygonView, Vector};
-use ladybug_quadrature::{QuadratureError, Rule, integrate};
+use ladybug_quadrature::{BATCH, QuadratureError, Rule, batch_dot, integrate_batched};
 
 /// Robot i's learner state as slices of the flat state: `â_i` (m), `Λ_i` (m × m,
 /// row-major) and `λ_i` (m) (eq. 19–20).
@@ -72,6 +72,7 @@ pub struct AdaptiveContext<'a> {
 #[derive(Debug, Default, Clone)]
 pub struct RobotWorkspace {
     basis_values: Vec<f64>,
+    basis_rows: Vec<[f64; BATCH]>,
     acc: Vec<f64>,
     /// `F_i` (m × m, row-major) of the last call (eq. 21).
     pub f_matrix: Vec<f64>,
@@ -134,21 +135,33 @@ pub fn robot_rates(
     assert_eq!(l.small_lambda.len(), m);
     assert_eq!(out.len(), block_len(m));
     let p = input.position;
-    // One pass: M̂, ∫(q−p)φ̂ and A = ∫ K(q)(q−p)ᵀ (m × 2), from one basis evaluation per point.
+    // One pass: M̂, ∫(q−p)φ̂ and A = ∫ K(q)(q−p)ᵀ (m × 2), from one basis evaluation per
+    // point, a batch of points at a time (structure of arrays; the lane loops and the
+    // exponentials vectorise). acc = [M̂, ∫(x−px)φ̂, ∫(y−py)φ̂, A_00, A_01, A_10, …].
     ws.basis_values.resize(m, 0.0);
+    ws.basis_rows.resize(m, [0.0; BATCH]);
     ws.acc.resize(3 + 2 * m, 0.0);
-    let (kbuf, acc) = (&mut ws.basis_values, &mut ws.acc);
+    let (rows, acc) = (&mut ws.basis_rows, &mut ws.acc);
     let basis = ctx.basis;
-    integrate(input.cell, ctx.rule, acc, |q, w, o: &mut [f64]| {
-        basis.fill(q, kbuf);
-        let phi_hat: f64 = kbuf.iter().zip(l.a_hat).map(|(k, a)| k * a).sum();
-        let d = q - p;
-        o[0] += w * phi_hat;
-        o[1] += w * phi_hat * d.x;
-        o[2] += w * phi_hat * d.y;
-        for (j, kj) in kbuf.iter().enumerate() {
-            o[3 + 2 * j] += w * kj * d.x;
-            o[4 + 2 * j] += w * kj * d.y;
+    integrate_batched(input.cell, ctx.rule, acc, |b, o: &mut [f64]| {
+        basis.fill_batch(b, rows);
+        let mut phi_hat = [0.0; BATCH];
+        for (row, &a) in rows.iter().zip(l.a_hat) {
+            for (ph, r) in phi_hat.iter_mut().zip(row) {
+                *ph += a * r;
+            }
+        }
+        let (mut wdx, mut wdy) = ([0.0; BATCH], [0.0; BATCH]);
+        for k in 0..BATCH {
+            wdx[k] = b.w[k] * (b.x[k] - p.x);
+            wdy[k] = b.w[k] * (b.y[k] - p.y);
+        }
+        o[0] += batch_dot(&b.w, &phi_hat);
+        o[1] += batch_dot(&wdx, &phi_hat);
+        o[2] += batch_dot(&wdy, &phi_hat);
+        for (row, pair) in rows.iter().zip(o[3..].chunks_exact_mut(2)) {
+            pair[0] += batch_dot(row, &wdx);
+            pair[1] += batch_dot(row, &wdy);
         }
     })?;
     let mass_hat = acc[0];
@@ -163,13 +176,14 @@ pub fn robot_rates(
     let f_eff = effective_exploration_gain(ctx.region, p, error_hat, gain, ctx.dt);
     let kg = GainMatrix { k: ctx.k, f: f_eff };
     let u = kg.apply(error_hat);
-    // F = A K Aᵀ / M̂: row j of A K is (A_j0, A_j1) K.
+    // F = A K Aᵀ / M̂: row j of A K / M̂ is (A_j0, A_j1) K / M̂.
     ws.f_matrix.resize(m * m, 0.0);
+    let inv_mass = 1.0 / mass_hat;
     for j in 0..m {
-        let (a0, a1) = (acc[3 + 2 * j], acc[4 + 2 * j]);
+        let (a0, a1) = (acc[3 + 2 * j] * inv_mass, acc[4 + 2 * j] * inv_mass);
         let b = Vector::new(a0 * kg.k + a1 * kg.f, -a0 * kg.f + a1 * kg.k);
         for c in 0..m {
-            ws.f_matrix[j * m + c] = (b.x * acc[3 + 2 * c] + b.y * acc[4 + 2 * c]) / mass_hat;
+            ws.f_matrix[j * m + c] = b.x * acc[3 + 2 * c] + b.y * acc[4 + 2 * c];
         }
     }
     // Consensus Σ_j l_ij (â_i − â_j).
@@ -190,6 +204,7 @@ pub fn robot_rates(
             fa += ws.f_matrix[j * m + c] * l.a_hat[c];
             la += l.big_lambda[j * m + c] * l.a_hat[c];
         }
+        ws.f_times_a[j] = fa;
         ws.a_pre_rate[j] =
             -fa - g.gamma() * (la - l.small_lambda[j]) - g.consensus() * ws.consensus[j];
     }

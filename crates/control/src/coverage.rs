@@ -2,7 +2,7 @@
 
 use crate::{ControlError, SensoryFunction};
 use ladybug_geometry::{ConvexPolygon, Point, PolygonView, Vector, VoronoiPartition};
-use ladybug_quadrature::{QuadratureError, Rule, coverage_moments};
+use ladybug_quadrature::{QuadratureError, Rule, coverage_moments_batched};
 
 /// The coverage quantities of one robot's cell.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -21,7 +21,8 @@ pub struct CellCoverage {
     pub evaluations: usize,
 }
 
-/// Robot i's coverage quantities from its own cell and position only.
+/// Robot i's coverage quantities from its own cell and position only (the density
+/// evaluated a batch of quadrature points at a time, [`SensoryFunction::values`]).
 ///
 /// # Errors
 /// [`QuadratureError`] when the integrals fail (e.g. zero mass).
@@ -31,7 +32,7 @@ pub fn cell_coverage(
     phi: &dyn SensoryFunction,
     rule: &Rule,
 ) -> Result<CellCoverage, QuadratureError> {
-    let m = coverage_moments(cell, position, rule, |q| phi.value(q))?;
+    let m = coverage_moments_batched(cell, position, rule, |b, out| phi.values(b, out))?;
     Ok(CellCoverage {
         mass: m.mass,
         moment: m.moment,

@@ -2,13 +2,40 @@
 
 use crate::ControlError;
 use crate::error::{non_negative, positive};
+use crate::exp::{exp, exp_in_place};
 use ladybug_geometry::{ConvexPolygon, Point};
+use ladybug_quadrature::{BATCH, PointBatch};
 use std::f64::consts::PI;
+
+/// The per-cell cut-off of the batched evaluations, in widths σ: a Gaussian (or, for a
+/// [`BasisNetwork`], one axis factor of it) whose centre is farther than `8σ` from the
+/// cell's bounding box is below `exp(−32) ≈ 1.3·10⁻¹⁴` of its peak on the whole cell and
+/// is skipped there: an absolute error of at most `w / (σ √(2π)) · exp(−32)` per skipped
+/// term and point, i.e. `exp(−32)` relative to that term's peak. When skipping would leave
+/// nothing (no constant term and every Gaussian far), nothing is skipped.
+pub const CUTOFF_SIGMAS: f64 = 8.0;
+
+/// Whether `[lo, hi]` is farther than `CUTOFF_SIGMAS · σ` from `mu`.
+#[inline]
+fn far_1d(mu: f64, sigma: f64, lo: f64, hi: f64) -> bool {
+    let d = (lo - mu).max(mu - hi);
+    d > CUTOFF_SIGMAS * sigma
+}
 
 /// A sensory function `φ(q) > 0` on the region (the weighting of importance of points).
 pub trait SensoryFunction: Send + Sync {
     /// `φ(q)`.
     fn value(&self, q: Point) -> f64;
+
+    /// `φ` at every lane of a batch of quadrature points (the padding lanes included):
+    /// `out[k] = φ(q_k)`, up to the documented cut-off of far terms ([`CUTOFF_SIGMAS`]).
+    /// The default calls [`SensoryFunction::value`] per lane; the Gaussian densities
+    /// override it with vectorised exponentials.
+    fn values(&self, batch: &PointBatch, out: &mut [f64; BATCH]) {
+        for (k, o) in out.iter_mut().enumerate() {
+            *o = self.value(batch.point(k));
+        }
+    }
 
     /// A lower bound of `φ` over the polygon and where it was found, used to check strict
     /// positivity on Q. The default samples the vertices and the centroid, which is a
@@ -57,10 +84,36 @@ pub struct Gaussian {
 
 impl Gaussian {
     /// `exp(−‖q − μ‖² / (2σ²)) / (σ √(2π))`, without the weight.
+    /// (With this crate's [`exp`](crate::exp), as every density here.)
     #[inline]
     pub fn basis(&self, q: Point) -> f64 {
-        let d2 = (q - self.mean).norm_squared();
-        (-d2 / (2.0 * self.sigma * self.sigma)).exp() / (self.sigma * (2.0 * PI).sqrt())
+        let (dx, dy) = (q.x - self.mean.x, q.y - self.mean.y);
+        exp(-(dx * dx + dy * dy) / (2.0 * self.sigma * self.sigma))
+            / (self.sigma * (2.0 * PI).sqrt())
+    }
+
+    /// [`Gaussian::basis`] at every lane of a batch (the same bits lane by lane).
+    #[inline]
+    fn basis_batch(&self, b: &PointBatch, out: &mut [f64; BATCH]) {
+        let s2 = 2.0 * self.sigma * self.sigma;
+        for k in 0..BATCH {
+            let (dx, dy) = (b.x[k] - self.mean.x, b.y[k] - self.mean.y);
+            out[k] = -(dx * dx + dy * dy) / s2;
+        }
+        exp_in_place(out);
+        let norm = self.sigma * (2.0 * PI).sqrt();
+        for o in out.iter_mut() {
+            *o /= norm;
+        }
+    }
+
+    /// Whether the batch's bounding box is farther than the cut-off from the centre.
+    #[inline]
+    fn far_from(&self, (lo, hi): (Point, Point)) -> bool {
+        let dx = (lo.x - self.mean.x).max(self.mean.x - hi.x).max(0.0);
+        let dy = (lo.y - self.mean.y).max(self.mean.y - hi.y).max(0.0);
+        let r = CUTOFF_SIGMAS * self.sigma;
+        dx * dx + dy * dy > r * r
     }
 
     fn validate(&self, index: usize) -> Result<(), ControlError> {
@@ -146,12 +199,31 @@ impl GaussianMixture {
 impl SensoryFunction for GaussianMixture {
     #[inline]
     fn value(&self, q: Point) -> f64 {
-        self.offset
-            + self
-                .gaussians
-                .iter()
-                .map(|g| g.weight * g.basis(q))
-                .sum::<f64>()
+        let mut sum = 0.0;
+        for g in &self.gaussians {
+            sum += g.weight * g.basis(q);
+        }
+        self.offset + sum
+    }
+
+    /// Lane by lane the same arithmetic as [`SensoryFunction::value`], except that
+    /// Gaussians beyond the cut-off ([`CUTOFF_SIGMAS`]) of the batch's cell are skipped.
+    fn values(&self, b: &PointBatch, out: &mut [f64; BATCH]) {
+        let cut = self.offset > 0.0 || self.gaussians.iter().any(|g| !g.far_from(b.bounds));
+        let mut sum = [0.0; BATCH];
+        let mut e = [0.0; BATCH];
+        for g in &self.gaussians {
+            if cut && g.far_from(b.bounds) {
+                continue;
+            }
+            g.basis_batch(b, &mut e);
+            for (s, e) in sum.iter_mut().zip(&e) {
+                *s += g.weight * e;
+            }
+        }
+        for (o, s) in out.iter_mut().zip(&sum) {
+            *o = self.offset + s;
+        }
     }
 
     /// Rigorous: `φ ≥ c + max_j w_j min_Q G_j`, each minimum at a vertex.
@@ -352,14 +424,92 @@ impl BasisNetwork {
         let mut ey = [0.0; MAX_AXIS_FACTORS];
         for (e, &(mu, s)) in ex.iter_mut().zip(&axes.xs) {
             let d = q.x - mu;
-            *e = (-d * d / (2.0 * s * s)).exp();
+            *e = exp(-d * d / (2.0 * s * s));
         }
         for (e, &(mu, s)) in ey.iter_mut().zip(&axes.ys) {
             let d = q.y - mu;
-            *e = (-d * d / (2.0 * s * s)).exp();
+            *e = exp(-d * d / (2.0 * s * s));
         }
         for (o, &(ix, iy, norm)) in out.iter_mut().zip(&axes.index) {
             *o = norm * ex[ix] * ey[iy];
+        }
+    }
+
+    /// `K(q)` at every lane of a batch: `out[j][k] = K_j(q_k)` (`out.len()` = m), lane by
+    /// lane the same bits as [`BasisNetwork::fill`] except that Gaussians with an axis
+    /// factor beyond the cut-off ([`CUTOFF_SIGMAS`]) of the batch's cell are set to 0.
+    /// Allocation-free; the exponentials are vectorised.
+    ///
+    /// # Panics
+    /// If `out.len() != self.len()`.
+    pub fn fill_batch(&self, b: &PointBatch, out: &mut [[f64; BATCH]]) {
+        assert_eq!(out.len(), self.len(), "basis vector length");
+        let off = usize::from(self.constant);
+        if self.constant {
+            out[0] = [1.0; BATCH];
+        }
+        self.gaussian_rows(b, |j, row| out[off + j] = *row);
+    }
+
+    /// Hand every Gaussian's row `G_j(q_k)` (k over the lanes) to `f(j, row)`, skipping
+    /// (as zero rows) those beyond the cut-off, separably when that saves exponentials.
+    #[inline]
+    fn gaussian_rows(&self, b: &PointBatch, mut f: impl FnMut(usize, &[f64; BATCH])) {
+        let axes = &self.axes;
+        let (lo, hi) = b.bounds;
+        if !axes.usable() {
+            let keep = |g: &Gaussian| !g.far_from(b.bounds);
+            let cut = self.constant || self.gaussians.iter().any(keep);
+            let mut row = [0.0; BATCH];
+            for (j, g) in self.gaussians.iter().enumerate() {
+                if cut && !keep(g) {
+                    f(j, &[0.0; BATCH]);
+                } else {
+                    g.basis_batch(b, &mut row);
+                    f(j, &row);
+                }
+            }
+            return;
+        }
+        let mut far_x = [false; MAX_AXIS_FACTORS];
+        let mut far_y = [false; MAX_AXIS_FACTORS];
+        for (far, &(mu, s)) in far_x.iter_mut().zip(&axes.xs) {
+            *far = far_1d(mu, s, lo.x, hi.x);
+        }
+        for (far, &(mu, s)) in far_y.iter_mut().zip(&axes.ys) {
+            *far = far_1d(mu, s, lo.y, hi.y);
+        }
+        if !self.constant && axes.index.iter().all(|&(ix, iy, _)| far_x[ix] || far_y[iy]) {
+            far_x = [false; MAX_AXIS_FACTORS];
+            far_y = [false; MAX_AXIS_FACTORS];
+        }
+        let mut ex = [[0.0; BATCH]; MAX_AXIS_FACTORS];
+        let mut ey = [[0.0; BATCH]; MAX_AXIS_FACTORS];
+        for ((e, &(mu, s)), &far) in ex.iter_mut().zip(&axes.xs).zip(&far_x) {
+            if !far {
+                for (e, &x) in e.iter_mut().zip(&b.x) {
+                    let d = x - mu;
+                    *e = -d * d / (2.0 * s * s);
+                }
+                exp_in_place(e);
+            }
+        }
+        for ((e, &(mu, s)), &far) in ey.iter_mut().zip(&axes.ys).zip(&far_y) {
+            if !far {
+                for (e, &y) in e.iter_mut().zip(&b.y) {
+                    let d = y - mu;
+                    *e = -d * d / (2.0 * s * s);
+                }
+                exp_in_place(e);
+            }
+        }
+        let mut row = [0.0; BATCH];
+        for (j, &(ix, iy, norm)) in axes.index.iter().enumerate() {
+            let (x, y) = (&ex[ix], &ey[iy]);
+            for k in 0..BATCH {
+                row[k] = norm * x[k] * y[k];
+            }
+            f(j, &row);
         }
     }
 
@@ -442,6 +592,27 @@ impl SensoryFunction for BasisDensity {
     #[inline]
     fn value(&self, q: Point) -> f64 {
         self.network.value(q, &self.a)
+    }
+
+    /// Lane by lane the same arithmetic as [`SensoryFunction::value`], up to the cut-off
+    /// ([`CUTOFF_SIGMAS`]).
+    fn values(&self, b: &PointBatch, out: &mut [f64; BATCH]) {
+        let off = usize::from(self.network.constant);
+        let c = if self.network.constant {
+            self.a[0]
+        } else {
+            0.0
+        };
+        let mut sum = [0.0; BATCH];
+        let a = &self.a[off..];
+        self.network.gaussian_rows(b, |j, row| {
+            for (s, r) in sum.iter_mut().zip(row) {
+                *s += a[j] * r;
+            }
+        });
+        for (o, s) in out.iter_mut().zip(&sum) {
+            *o = c + s;
+        }
     }
 
     /// Rigorous: every term is non-negative, so `φ ≥ a_1` (constant) `+ max_j a_j min_Q G_j`.

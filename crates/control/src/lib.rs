@@ -36,15 +36,19 @@
 mod coverage;
 mod density;
 pub(crate) mod error;
+mod exp;
 mod integrator;
 mod law;
 mod network;
 
 pub use coverage::{CellCoverage, cell_coverage, coverage_cost, network_coverage};
-pub use density::{BasisDensity, BasisNetwork, Gaussian, GaussianMixture, SensoryFunction};
+pub use density::{
+    BasisDensity, BasisNetwork, CUTOFF_SIGMAS, Gaussian, GaussianMixture, SensoryFunction,
+};
 pub use error::ControlError;
 /// Parameter validation shared by the crates above (a named [`ControlError`] otherwise).
 pub use error::{non_negative as check_non_negative, positive as check_positive};
+pub use exp::{exp, exp_in_place};
 pub use integrator::{Dynamics, Integrator, Stepper};
 pub use law::{
     GainMatrix, LadybugLaw, effective_exploration_gain, exploration_gains, perpendicular,

@@ -1,7 +1,7 @@
 //! Adaptive subdivision of the fan's triangles until a relative tolerance is met.
 
 use crate::QuadratureError;
-use crate::rules::{ADAPTIVE_DEGREES, Report, triangle};
+use crate::rules::{ADAPTIVE_DEGREES, Report};
 use crate::triangle_tables::{TriangleRule, xiao_gimbutas};
 use ladybug_geometry::{Point, PolygonView};
 
@@ -11,18 +11,23 @@ struct Piece {
     slot: usize,
 }
 
+/// How the adaptive rule evaluates one triangle: `with_abs(rule, tri, acc, abs)` adds the
+/// rule's integral to `acc` and a measure of `∫|f|` to `abs`; `plain(rule, tri, acc)` adds
+/// the integral only.
+pub(crate) trait TriangleEvaluator {
+    fn with_abs(&mut self, t: &TriangleRule, tri: [Point; 3], acc: &mut [f64], abs: &mut [f64]);
+    fn plain(&mut self, t: &TriangleRule, tri: [Point; 3], acc: &mut [f64]);
+}
+
 /// See [`crate::Rule::Adaptive`]. Allocates its working lists once per call (not per
-/// point); the integrand writes into a scratch buffer so that `|f|` can be accumulated.
-pub(crate) fn integrate<F>(
+/// point).
+pub(crate) fn integrate<E: TriangleEvaluator>(
     cell: PolygonView<'_>,
     tolerance: f64,
     max_evaluations: usize,
     out: &mut [f64],
-    f: &mut F,
-) -> Result<Report, QuadratureError>
-where
-    F: FnMut(Point, f64, &mut [f64]),
-{
+    f: &mut E,
+) -> Result<Report, QuadratureError> {
     if !(tolerance.is_finite() && tolerance > 0.0) {
         return Err(QuadratureError::InvalidTolerance { tolerance });
     }
@@ -34,7 +39,6 @@ where
     let mut value: Vec<f64> = Vec::new();
     let mut diff: Vec<f64> = Vec::new();
     let mut magnitude: Vec<f64> = Vec::new();
-    let mut scratch = vec![0.0; dim];
     let mut low_sum = vec![0.0; dim];
     let mut pieces: Vec<Piece> = Vec::new();
     let mut free: Vec<usize> = Vec::new();
@@ -60,9 +64,9 @@ where
         );
         hi.fill(0.0);
         ma.fill(0.0);
-        with_abs(high, tri, hi, ma, &mut scratch, f);
+        f.with_abs(high, tri, hi, ma);
         low_sum.fill(0.0);
-        triangle(low, tri[0], tri[1], tri[2], &mut low_sum, f);
+        f.plain(low, tri, &mut low_sum);
         for c in 0..dim {
             di[c] = (hi[c] - low_sum[c]).abs();
         }
@@ -131,28 +135,5 @@ where
             pieces.push(Piece { tri, slot });
         }
         evaluations += 4 * per_piece;
-    }
-}
-
-/// One triangle by `t`, accumulating the integral into `acc` and `∫|f|` into `abs`.
-fn with_abs<F>(
-    t: &TriangleRule,
-    tri: [Point; 3],
-    acc: &mut [f64],
-    abs: &mut [f64],
-    scratch: &mut [f64],
-    f: &mut F,
-) where
-    F: FnMut(Point, f64, &mut [f64]),
-{
-    let (a, e1, e2) = (tri[0], tri[1] - tri[0], tri[2] - tri[0]);
-    let area = 0.5 * (e1.x * e2.y - e1.y * e2.x);
-    for (&[xi, eta], &w) in t.points.iter().zip(t.weights) {
-        scratch.fill(0.0);
-        f(a + e1 * xi + e2 * eta, area * w, scratch);
-        for ((s, a), m) in scratch.iter().zip(acc.iter_mut()).zip(abs.iter_mut()) {
-            *a += s;
-            *m += s.abs();
-        }
     }
 }

@@ -1,6 +1,8 @@
 //! The coverage quantities of one cell (paper eq. 1–4), from one pass of density evaluations.
 
-use crate::{QuadratureError, Report, Rule, integrate};
+use crate::{
+    BATCH, PointBatch, QuadratureError, Report, Rule, batch_dot, integrate, integrate_batched,
+};
 use ladybug_geometry::{Point, PolygonView, Vector};
 
 /// Mass, first moment, centroid and cost contribution of a cell `V_i` for a robot at `p`.
@@ -64,6 +66,10 @@ where
         out[2] += wf * d.y;
         out[3] += 0.5 * wf * (d.x * d.x + d.y * d.y);
     })?;
+    finish(p, acc, report)
+}
+
+fn finish(p: Point, acc: [f64; 4], report: Report) -> Result<CoverageMoments, QuadratureError> {
     let mass = acc[0];
     if !(mass.is_finite() && mass > 0.0) {
         return Err(QuadratureError::NonPositiveMass { mass });
@@ -76,4 +82,51 @@ where
         cost: acc[3],
         report,
     })
+}
+
+/// [`coverage_moments`] with the density evaluated a batch at a time:
+/// `phi(batch, out)` writes `φ(q_k)` into `out[k]` for every lane (padding included; the
+/// padding has weight 0). Each batch's four sums are [`batch_dot`]s, so the result
+/// differs from [`coverage_moments`] by rounding only (same points and weights).
+///
+/// # Errors
+/// As [`coverage_moments`].
+///
+/// # Example
+/// ```
+/// use ladybug_geometry::{ConvexPolygon, Point};
+/// use ladybug_quadrature::{PointBatch, Rule, coverage_moments_batched};
+/// let cell = ConvexPolygon::rectangle(0.0, 0.0, 2.0, 1.0).unwrap();
+/// let m = coverage_moments_batched(cell.view(), Point::new(0.0, 0.0), &Rule::default(),
+///     |b: &PointBatch, out: &mut [f64; 16]| out.copy_from_slice(&b.x)).unwrap();
+/// // ∫ x over [0,2]×[0,1] = 2, ∫ x² = 8/3
+/// assert!((m.mass - 2.0).abs() < 1e-14 && (m.centroid.x - 4.0 / 3.0).abs() < 1e-14);
+/// ```
+pub fn coverage_moments_batched<F>(
+    cell: PolygonView<'_>,
+    p: Point,
+    rule: &Rule,
+    mut phi: F,
+) -> Result<CoverageMoments, QuadratureError>
+where
+    F: FnMut(&PointBatch, &mut [f64; BATCH]),
+{
+    let mut acc = [0.0; 4];
+    let report = integrate_batched(cell, rule, &mut acc, |b, out: &mut [f64]| {
+        let mut f = [0.0; BATCH];
+        phi(b, &mut f);
+        let (mut wf, mut dx, mut dy, mut half_d2) =
+            ([0.0; BATCH], [0.0; BATCH], [0.0; BATCH], [0.0; BATCH]);
+        for k in 0..BATCH {
+            wf[k] = b.w[k] * f[k];
+            dx[k] = b.x[k] - p.x;
+            dy[k] = b.y[k] - p.y;
+            half_d2[k] = 0.5 * (dx[k] * dx[k] + dy[k] * dy[k]);
+        }
+        out[0] += batch_dot(&wf, &[1.0; BATCH]);
+        out[1] += batch_dot(&wf, &dx);
+        out[2] += batch_dot(&wf, &dy);
+        out[3] += batch_dot(&wf, &half_d2);
+    })?;
+    finish(p, acc, report)
 }

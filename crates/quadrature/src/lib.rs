@@ -50,6 +50,9 @@ pub mod exact;
 mod rules;
 pub mod triangle_tables;
 
-pub use coverage::{CoverageMoments, coverage_moments};
+pub use coverage::{CoverageMoments, coverage_moments, coverage_moments_batched};
 pub use error::QuadratureError;
-pub use rules::{ADAPTIVE_DEGREES, MAX_DEGREE, Report, Rule, integrate};
+pub use rules::{
+    ADAPTIVE_DEGREES, BATCH, MAX_DEGREE, PointBatch, Report, Rule, batch_dot, integrate,
+    integrate_batched,
+};

@@ -1,0 +1,105 @@
+//! The exponential every density of this crate uses: branch-free, so that a loop over a
+//! batch of arguments compiles to SIMD code (two lanes with the baseline x86-64 SSE2
+//! target, more with `-C target-cpu=native`), and built from IEEE-754 additions and
+//! multiplications only, so that its results are the same bits on every machine and
+//! every build (libm's `exp` is neither: glibc picks an FMA or a non-FMA variant at run
+//! time, and the call cannot be vectorised).
+//!
+//! `exp(x) = 2ⁿ exp(r)` with `n = round(x / ln 2)` and `r = x − n ln 2` (Cody–Waite: `ln 2`
+//! split in a high part with 21 trailing zero bits and a low part, so that `n ln2_hi` is
+//! exact), `|r| ≤ ½ ln 2 (1 + 2⁻⁵²)`; `exp(r)` by its Taylor polynomial of degree 13 (Estrin's
+//! scheme), whose truncation error is below `r¹⁴/14! < 5·10⁻¹⁸` relative; `2ⁿ` as
+//! `2^⌊n/2⌉ · 2^(n − ⌊n/2⌉)`, each factor built from the bits of a rounded float, so that
+//! results that overflow, or underflow into the subnormals or to 0, come out of the
+//! multiplications themselves (no branch, no select: a final select stops LLVM from
+//! vectorising the loop). Measured against libm over [−745, 710]: at most 2 ulp
+//! apart (`tests/control.rs`, `fast_exp_matches_libm`).
+//!
+//! Arguments are clamped to `[−1000, 1000]` first, where the result is already 0, resp.
+//! `+∞`; NaN gives NaN.
+//!
+//! Explicit `mul_add` is deliberately not used: the baseline target has no FMA
+//! instruction, so `f64::mul_add` would be a call into libm's software `fma` (tens of
+//! nanoseconds) on every build that does not opt into `target-cpu`.
+
+/// `1.5 · 2⁵²`: adding it rounds a value below `2⁵¹` in magnitude to an integer, which
+/// then sits in the low mantissa bits.
+const SHIFTER: f64 = 6_755_399_441_055_744.0;
+/// `ln 2`, high part (fdlibm's `ln2_hi`, 0x3fe62e42fee00000).
+const LN2_HI: f64 = 6.931_471_803_691_238_164_9e-1;
+/// `ln 2 − LN2_HI` (fdlibm's `ln2_lo`, 0x3dea39ef35793c76).
+const LN2_LO: f64 = 1.908_214_929_270_587_700_0e-10;
+/// Arguments are clamped to `[−EXP_CLAMP, EXP_CLAMP]` (the results there are 0 and `+∞`).
+const EXP_CLAMP: f64 = 1000.0;
+
+/// `1/k!` for k = 0..=13 (correctly rounded by constant folding).
+const C: [f64; 14] = [
+    1.0,
+    1.0,
+    1.0 / 2.0,
+    1.0 / 6.0,
+    1.0 / 24.0,
+    1.0 / 120.0,
+    1.0 / 720.0,
+    1.0 / 5_040.0,
+    1.0 / 40_320.0,
+    1.0 / 362_880.0,
+    1.0 / 3_628_800.0,
+    1.0 / 39_916_800.0,
+    1.0 / 479_001_600.0,
+    1.0 / 6_227_020_800.0,
+];
+
+/// `2ⁿ` for an integer-valued `n` with `n + 1023` in `[1, 2046]`.
+#[inline(always)]
+fn pow2(n: f64) -> f64 {
+    // The low mantissa bits of `n + 1.5·2⁵²` hold `2⁵¹ + n`; adding the bias 1023 and
+    // shifting by 52 leaves `n + 1023` in the exponent field.
+    f64::from_bits((n + SHIFTER).to_bits().wrapping_add(1023) << 52)
+}
+
+/// `eˣ` (see the module documentation for the method and its accuracy).
+///
+/// ```
+/// use ladybug_control::exp;
+/// assert_eq!(exp(0.0), 1.0);
+/// assert!((exp(1.0) - std::f64::consts::E).abs() <= 2.0 * f64::EPSILON * std::f64::consts::E);
+/// assert_eq!(exp(-1000.0), 0.0);
+/// assert_eq!(exp(710.0), f64::INFINITY);
+/// assert!(exp(f64::NAN).is_nan());
+/// ```
+#[inline(always)]
+pub fn exp(x: f64) -> f64 {
+    // Clamp (NaN passes through both comparisons and propagates).
+    let xc = if x < -EXP_CLAMP {
+        -EXP_CLAMP
+    } else if x > EXP_CLAMP {
+        EXP_CLAMP
+    } else {
+        x
+    };
+    // n = round(x / ln 2) as a float; |n| ≤ 1443.
+    let n = (xc * std::f64::consts::LOG2_E + SHIFTER) - SHIFTER;
+    let r = (xc - n * LN2_HI) - n * LN2_LO;
+    // Σ_{k ≤ 13} r^k / k! by Estrin's scheme (pairs, then powers r², r⁴, r⁸): 8
+    // dependent operations instead of Horner's 26, so that batches pipeline.
+    let (r2, q0) = (r * r, C[0] + C[1] * r);
+    let (r4, q1, q2, q3) = (r2 * r2, C[2] + C[3] * r, C[4] + C[5] * r, C[6] + C[7] * r);
+    let (q4, q5, q6) = (C[8] + C[9] * r, C[10] + C[11] * r, C[12] + C[13] * r);
+    let (s0, s1, s2) = (q0 + q1 * r2, q2 + q3 * r2, q4 + q5 * r2);
+    let (t0, t1) = (s0 + s1 * r4, s2 + q6 * r4);
+    let p = t0 + t1 * (r4 * r4);
+    // 2ⁿ in two halves of at most 722 in magnitude: (p 2^n1) is exact, and the second
+    // product rounds once, into the subnormals or to 0/∞ where the result does.
+    let n1 = (n * 0.5 + SHIFTER) - SHIFTER;
+    let n2 = n - n1;
+    p * pow2(n1) * pow2(n2)
+}
+
+/// `v[k] ← exp(v[k])` for every element (see [`exp`]); the loop is vectorised.
+#[inline]
+pub fn exp_in_place(v: &mut [f64]) {
+    for x in v {
+        *x = exp(*x);
+    }
+}
