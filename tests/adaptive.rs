@@ -3,7 +3,8 @@
 //! consensus, and parameter convergence under persistent excitation (Corollary 1).
 
 use ladybug_adaptation::{
-    AdaptationGains, AdaptiveIntegrator, AdaptiveSimulation, DataWeight, block_len,
+    AdaptationGains, AdaptiveIntegrator, AdaptiveSimulation, DataWeight, block_len, packed_index,
+    packed_len,
 };
 use ladybug_control::{BasisDensity, BasisNetwork, ControlError, Integrator, LadybugLaw};
 use ladybug_geometry::{ConvexPolygon, Point};
@@ -61,7 +62,9 @@ fn sim(
 }
 
 fn lambda_mat(s: &AdaptiveSimulation<BasisDensity>, i: usize, m: usize) -> DMatrix<f64> {
-    DMatrix::from_row_slice(m, m, s.learner(i).big_lambda)
+    let l = s.learner(i);
+    assert_eq!(l.big_lambda.len(), packed_len(m));
+    l.lambda_matrix()
 }
 
 fn params() -> impl Strategy<Value = Vec<f64>> {
@@ -91,8 +94,8 @@ proptest! {
         let mut x = s.state().to_vec();
         for blk in x.chunks_exact_mut(b) {
             for (j, v) in blk[2..2 + m].iter_mut().enumerate() { *v = 0.1 + j as f64; }
-            for j in 0..m { blk[2 + m + j * m + j] = lam; }
-            blk[2 + m + m * m..].fill(0.0);
+            for j in 0..m { blk[2 + m + packed_index(m, j, j)] = lam; }
+            blk[2 + m + packed_len(m)..].fill(0.0);
         }
         s.set_state(&x).unwrap();
         for _ in 0..20 {
@@ -269,11 +272,11 @@ fn stiff_adaptation_term() {
         let mut x = s.state().to_vec();
         for blk in x.chunks_exact_mut(b) {
             for j in 0..m {
-                blk[2 + m + j * m + j] = 100.0;
+                blk[2 + m + packed_index(m, j, j)] = 100.0;
             }
             // λ consistent with a (noiseless): λ = Λ a.
             for j in 0..m {
-                blk[2 + m + m * m + j] = 100.0 * a[j];
+                blk[2 + m + packed_len(m) + j] = 100.0 * a[j];
             }
         }
         s.set_state(&x).unwrap();
@@ -400,7 +403,7 @@ proptest! {
             let l = s.learner(i);
             let at: Vec<f64> = (0..m).map(|j| l.a_hat[j] - a[j]).collect();
             let mut quad = 0.0;
-            for j in 0..m { for c in 0..m { quad += at[j] * l.big_lambda[j * m + c] * at[c]; } }
+            for j in 0..m { for c in 0..m { quad += at[j] * l.lambda(j, c) * at[c]; } }
             predicted -= e.mass_hat * e.error_hat.norm_squared() + 5.0 * quad;
             // Magnitude of the terms that cancel (control and parameter parts).
             scale += e.mass_hat * e.error_hat.norm() * e.velocity.norm() + 5.0 * quad.abs()

@@ -46,5 +46,5 @@ pub use gains::{AdaptationGains, DataWeight};
 pub use network::{AdaptiveIntegrator, AdaptiveMetrics, AdaptiveSimulation, AdaptiveSystem};
 pub use robot::{
     AdaptiveContext, AdaptiveRobotInput, LearnerView, Neighbour, RobotEstimates, RobotWorkspace,
-    block_len, robot_rates,
+    block_len, compact_len, packed_index, packed_len, robot_rates, robot_terms,
 };

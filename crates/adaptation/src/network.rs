@@ -3,7 +3,7 @@
 use crate::AdaptationGains;
 use crate::robot::{
     AdaptiveContext, AdaptiveRobotInput, LearnerView, Neighbour, RobotEstimates, RobotWorkspace,
-    block_len, robot_rates,
+    block_len, compact_len, packed_index, packed_len, robot_rates, robot_terms,
 };
 use ladybug_control::{
     BasisNetwork, ControlError, Dynamics, Integrator, LadybugLaw, SensoryFunction, Stepper,
@@ -11,7 +11,7 @@ use ladybug_control::{
 };
 use ladybug_geometry::{ConvexPolygon, Point, VoronoiPartition};
 use ladybug_quadrature::Rule;
-use nalgebra::{DMatrix, SymmetricEigen};
+use nalgebra::SymmetricEigen;
 use rayon::prelude::*;
 use std::cell::RefCell;
 
@@ -182,9 +182,18 @@ impl<S: SensoryFunction> AdaptiveSystem<S> {
     /// Every robot's rates at state `x` into `dx`, in parallel over robots (rayon's global
     /// pool, thread-local scratch). Each robot writes only its own blocks and the first
     /// error is chosen by robot index, so results do not depend on the thread count.
-    fn evaluate(&mut self, t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), ControlError> {
+    /// `compact`: `dx` holds [`compact_len`] numbers per robot (`[u | w K_i | K_i | φ_i]`,
+    /// see [`robot_terms`]) instead of a full rate block.
+    fn evaluate(
+        &mut self,
+        t: f64,
+        x: &[f64],
+        dx: &mut [f64],
+        compact: bool,
+    ) -> Result<(), ControlError> {
         let m = self.basis.len();
         let b = block_len(m);
+        let width = if compact { compact_len(m) } else { b };
         let n = self.robots();
         self.positions.clear();
         for blk in x.chunks_exact(b) {
@@ -215,7 +224,7 @@ impl<S: SensoryFunction> AdaptiveSystem<S> {
         );
         let consensus_on = self.gains.consensus() > 0.0;
         let first_error = dx
-            .par_chunks_mut(b)
+            .par_chunks_mut(width)
             .zip(self.f_times_a.par_chunks_mut(m))
             .zip(self.consensus.par_chunks_mut(m))
             .zip(self.estimates.par_iter_mut())
@@ -241,13 +250,25 @@ impl<S: SensoryFunction> AdaptiveSystem<S> {
                             cell: partition.cell(i),
                             learner: LearnerView {
                                 a_hat: &blk[2..2 + m],
-                                big_lambda: &blk[2 + m..2 + m + m * m],
-                                small_lambda: &blk[2 + m + m * m..],
+                                big_lambda: &blk[2 + m..2 + m + packed_len(m)],
+                                small_lambda: &blk[2 + m + packed_len(m)..],
                             },
                             measurement: truth.value(p),
                             neighbours: nb,
                         };
-                        match robot_rates(&ctx, &input, ws, out) {
+                        let result = if compact {
+                            robot_terms(&ctx, &input, ws).map(|est| {
+                                out[0] = est.velocity.x;
+                                out[1] = est.velocity.y;
+                                out[2..2 + m].copy_from_slice(&ws.weighted_basis);
+                                out[2 + m..2 + 2 * m].copy_from_slice(&ws.basis_at_position);
+                                out[2 + 2 * m] = input.measurement;
+                                est
+                            })
+                        } else {
+                            robot_rates(&ctx, &input, ws, out)
+                        };
+                        match result {
                             Ok(est) => {
                                 f_out.copy_from_slice(&ws.f_times_a);
                                 cons_out.copy_from_slice(&ws.consensus);
@@ -273,7 +294,7 @@ impl<S: SensoryFunction> Dynamics for AdaptiveSystem<S> {
     }
 
     fn derivative(&mut self, t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), ControlError> {
-        self.evaluate(t, x, dx)
+        self.evaluate(t, x, dx, false)
     }
 
     /// The discrete projection: every `â_i(j)` below `a_min` is set to `a_min`; robots
@@ -341,7 +362,11 @@ pub struct AdaptiveSimulation<S: SensoryFunction> {
     stepper: Stepper,
     state: Vec<f64>,
     scratch: Vec<f64>,
+    /// Full rate blocks (explicit steps and [`AdaptiveSimulation::evaluate`] only; empty
+    /// until needed, so that a semi-implicit run of 10⁵ robots does not carry them).
     rates: Vec<f64>,
+    /// Compact rates ([`compact_len`] per robot) of the semi-implicit step.
+    compact: Vec<f64>,
     truth_parameters: Vec<f64>,
     time: f64,
     dt: f64,
@@ -420,8 +445,8 @@ impl<S: SensoryFunction> AdaptiveSimulation<S> {
             estimates: Vec::new(),
             projections: 0,
         };
-        let mut rates = vec![0.0; n * b];
-        sys.evaluate(0.0, &state, &mut rates)?;
+        let mut compact = vec![0.0; n * compact_len(m)];
+        sys.evaluate(0.0, &state, &mut compact, true)?;
         Ok(Self {
             sys,
             method,
@@ -429,7 +454,8 @@ impl<S: SensoryFunction> AdaptiveSimulation<S> {
             stepper: Stepper::new(integrator),
             scratch: Vec::new(),
             state,
-            rates,
+            rates: Vec::new(),
+            compact,
             truth_parameters,
             time: 0.0,
             dt,
@@ -464,8 +490,8 @@ impl<S: SensoryFunction> AdaptiveSimulation<S> {
             AdaptiveIntegrator::SemiImplicitEuler => {
                 // Every rate is evaluated before the state changes, so the update can be
                 // made in place (no copy of the state) and an error leaves it unchanged.
-                let mut rates = std::mem::take(&mut self.rates);
-                let result = self.sys.evaluate(self.time, &self.state, &mut rates);
+                let mut rates = std::mem::take(&mut self.compact);
+                let result = self.sys.evaluate(self.time, &self.state, &mut rates, true);
                 if result.is_ok() {
                     let mut x = std::mem::take(&mut self.state);
                     self.semi_implicit_update(&mut x, &rates);
@@ -473,7 +499,7 @@ impl<S: SensoryFunction> AdaptiveSimulation<S> {
                     self.state = x;
                     self.time += self.dt;
                 }
-                self.rates = rates;
+                self.compact = rates;
                 result
             }
         }
@@ -486,15 +512,22 @@ impl<S: SensoryFunction> AdaptiveSimulation<S> {
         let g = &self.sys.gains;
         let (fa_all, cons_all) = (&self.sys.f_times_a, &self.sys.consensus);
         x.par_chunks_mut(b)
-            .zip(rates.par_chunks(b))
+            .zip(rates.par_chunks(compact_len(m)))
             .enumerate()
             .with_min_len(MIN_ROBOTS_PER_TASK)
             .for_each(|(i, (blk, r))| {
-                // Positions, Λ and λ: explicit Euler.
+                // Positions, Λ and λ: explicit Euler, from the compact rates
+                // [u | w K_i | K_i | φ_i]: Λ̇[j][c] = (w K_i)[j] K_i[c] (upper triangle,
+                // packed), λ̇[j] = (w K_i)[j] φ_i.
                 blk[0] += dt * r[0];
                 blk[1] += dt * r[1];
-                for c in 2 + m..b {
-                    blk[c] += dt * r[c];
+                let (wk, kp, phi) = (&r[2..2 + m], &r[2 + m..2 + 2 * m], r[2 + 2 * m]);
+                let (big, small) = blk[2 + m..].split_at_mut(packed_len(m));
+                for j in 0..m {
+                    for c in j..m {
+                        big[packed_index(m, j, c)] += dt * (wk[j] * kp[c]);
+                    }
+                    small[j] += dt * (wk[j] * phi);
                 }
                 // â: (Γ⁻¹ + dt γ Λ⁺) â⁺ = Γ⁻¹ â + dt (−F â + γ λ⁺ − ζ cons), by Cholesky.
                 SOLVE.with(|cell| {
@@ -504,13 +537,14 @@ impl<S: SensoryFunction> AdaptiveSimulation<S> {
                     rhs.resize(m, 0.0);
                     let fa = &fa_all[i * m..(i + 1) * m];
                     let cons = &cons_all[i * m..(i + 1) * m];
-                    let big = &blk[2 + m..2 + m + m * m];
-                    let small = &blk[2 + m + m * m..];
+                    let big = &blk[2 + m..2 + m + packed_len(m)];
+                    let small = &blk[2 + m + packed_len(m)..];
                     let a = &blk[2..2 + m];
                     for j in 0..m {
                         let gi = 1.0 / g.gain()[j];
                         for c in 0..m {
-                            lhs[j * m + c] = dt * g.gamma() * big[j * m + c];
+                            let k = packed_index(m, j.min(c), j.max(c));
+                            lhs[j * m + c] = dt * g.gamma() * big[k];
                         }
                         lhs[j * m + j] += gi;
                         rhs[j] = gi * a[j]
@@ -528,22 +562,19 @@ impl<S: SensoryFunction> AdaptiveSimulation<S> {
     /// Check `dt < 2 / (γ λ_max(Γ) λ_max(Λ_i))` for every robot (explicit steps).
     fn check_stiffness(&self) -> Result<(), ControlError> {
         let m = self.sys.basis.len();
-        let b = block_len(m);
         let g = &self.sys.gains;
         let gmax = g.gain().iter().copied().fold(0.0, f64::max);
-        for (i, blk) in self.state.chunks_exact(b).enumerate() {
-            let big = &blk[2 + m..2 + m + m * m];
+        for i in 0..self.sys.robots() {
+            let l = self.learner(i);
             // Gershgorin's bound first (cheap, conservative), the exact eigenvalue if needed.
             let gersh = (0..m)
-                .map(|j| big[j * m..(j + 1) * m].iter().map(|v| v.abs()).sum::<f64>())
+                .map(|j| (0..m).map(|c| l.lambda(j, c).abs()).sum::<f64>())
                 .fold(0.0, f64::max);
             let bound = 2.0 / (g.gamma() * gmax * gersh);
             if self.dt < bound {
                 continue;
             }
-            let lmax = SymmetricEigen::new(DMatrix::from_row_slice(m, m, big))
-                .eigenvalues
-                .max();
+            let lmax = SymmetricEigen::new(l.lambda_matrix()).eigenvalues.max();
             let bound = 2.0 / (g.gamma() * gmax * lmax);
             if self.dt >= bound {
                 return Err(ControlError::AdaptationStiff {
@@ -562,7 +593,9 @@ impl<S: SensoryFunction> AdaptiveSimulation<S> {
     /// # Errors
     /// As the evaluation.
     pub fn evaluate(&mut self) -> Result<&[f64], ControlError> {
-        self.sys.evaluate(self.time, &self.state, &mut self.rates)?;
+        self.rates.resize(self.state.len(), 0.0);
+        self.sys
+            .evaluate(self.time, &self.state, &mut self.rates, false)?;
         Ok(&self.rates)
     }
 
@@ -606,8 +639,8 @@ impl<S: SensoryFunction> AdaptiveSimulation<S> {
         let blk = &self.state[i * block_len(m)..(i + 1) * block_len(m)];
         LearnerView {
             a_hat: &blk[2..2 + m],
-            big_lambda: &blk[2 + m..2 + m + m * m],
-            small_lambda: &blk[2 + m + m * m..],
+            big_lambda: &blk[2 + m..2 + m + packed_len(m)],
+            small_lambda: &blk[2 + m + packed_len(m)..],
         }
     }
 
@@ -621,9 +654,10 @@ impl<S: SensoryFunction> AdaptiveSimulation<S> {
     /// # Errors
     /// As the evaluation.
     pub fn metrics(&mut self) -> Result<AdaptiveMetrics, ControlError> {
-        let mut rates = std::mem::take(&mut self.rates);
-        let result = self.sys.evaluate(self.time, &self.state, &mut rates);
-        self.rates = rates;
+        let mut rates = std::mem::take(&mut self.compact);
+        rates.resize(self.sys.robots() * compact_len(self.sys.basis.len()), 0.0);
+        let result = self.sys.evaluate(self.time, &self.state, &mut rates, true);
+        self.compact = rates;
         result?;
         let m = self.sys.basis.len();
         let n = self.sys.robots();
@@ -648,11 +682,7 @@ impl<S: SensoryFunction> AdaptiveSimulation<S> {
             }
             lyapunov += 0.5 * q;
             param_err += e2.sqrt();
-            pe.push(
-                SymmetricEigen::new(DMatrix::from_row_slice(m, m, l.big_lambda))
-                    .eigenvalues
-                    .min(),
-            );
+            pe.push(SymmetricEigen::new(l.lambda_matrix()).eigenvalues.min());
         }
         let est = self.sys.estimates();
         Ok(AdaptiveMetrics {

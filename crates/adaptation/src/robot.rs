@@ -7,16 +7,45 @@ use ladybug_control::{BasisNetwork, GainMatrix, effective_exploration_gain};
 use ladybug_geometry::{ConvexPolygon, Point, PolygonView, Vector};
 use ladybug_quadrature::{BATCH, QuadratureError, Rule, batch_dot, integrate_batched};
 
-/// Robot i's learner state as slices of the flat state: `â_i` (m), `Λ_i` (m × m,
-/// row-major) and `λ_i` (m) (eq. 19–20).
+/// Robot i's learner state as slices of the flat state: `â_i` (m), `Λ_i` (symmetric,
+/// its upper triangle packed: [`packed_len`] numbers, see [`packed_index`]) and `λ_i` (m)
+/// (eq. 19–20).
 #[derive(Debug, Clone, Copy)]
 pub struct LearnerView<'a> {
     /// `â_i`.
     pub a_hat: &'a [f64],
-    /// `Λ_i = ∫ w K_i K_iᵀ dτ`, row-major.
+    /// `Λ_i = ∫ w K_i K_iᵀ dτ`, upper triangle packed row by row.
     pub big_lambda: &'a [f64],
     /// `λ_i = ∫ w K_i φ_i dτ`.
     pub small_lambda: &'a [f64],
+}
+
+impl LearnerView<'_> {
+    /// `Λ_i[j][c]` (either triangle).
+    #[inline]
+    pub fn lambda(&self, j: usize, c: usize) -> f64 {
+        let m = self.a_hat.len();
+        self.big_lambda[packed_index(m, j.min(c), j.max(c))]
+    }
+
+    /// `Λ_i` as a full symmetric matrix.
+    pub fn lambda_matrix(&self) -> nalgebra::DMatrix<f64> {
+        let m = self.a_hat.len();
+        nalgebra::DMatrix::from_fn(m, m, |j, c| self.lambda(j, c))
+    }
+}
+
+/// Numbers in a packed symmetric m × m matrix: `m (m + 1) / 2`.
+pub fn packed_len(m: usize) -> usize {
+    m * (m + 1) / 2
+}
+
+/// Position of entry `(j, c)`, `j ≤ c`, of a symmetric m × m matrix stored as its upper
+/// triangle row by row: `j m − j (j − 1) / 2 + (c − j)`.
+#[inline]
+pub fn packed_index(m: usize, j: usize, c: usize) -> usize {
+    debug_assert!(j <= c && c < m);
+    j * (2 * m + 1 - j) / 2 + (c - j)
 }
 
 /// What robot i hears from a Voronoi neighbour j.
@@ -71,7 +100,12 @@ pub struct AdaptiveContext<'a> {
 /// semi-implicit step reads.
 #[derive(Debug, Default, Clone)]
 pub struct RobotWorkspace {
-    basis_values: Vec<f64>,
+    /// `K_i = K(p_i)` of the last call.
+    pub basis_at_position: Vec<f64>,
+    /// `w K_i` of the last call.
+    pub weighted_basis: Vec<f64>,
+    /// `â̇_i` of the last call (eq. 23, projected).
+    pub a_rate: Vec<f64>,
     basis_rows: Vec<[f64; BATCH]>,
     acc: Vec<f64>,
     /// `F_i` (m × m, row-major) of the last call (eq. 21).
@@ -101,13 +135,14 @@ pub struct RobotEstimates {
     pub weight: f64,
 }
 
-/// Block length of one robot in the flat state: `[p (2) | â (m) | Λ (m²) | λ (m)]`.
+/// Block length of one robot in the flat state: `[p (2) | â (m) | Λ (packed, m (m + 1) / 2)
+/// | λ (m)]`.
 pub fn block_len(m: usize) -> usize {
-    2 + m + m * m + m
+    2 + m + packed_len(m) + m
 }
 
 /// Robot i's rates, written into `out` with the state block layout
-/// `[ṗ (2) | â̇ (m) | Λ̇ (m²) | λ̇ (m)]`:
+/// `[ṗ (2) | â̇ (m) | Λ̇ (packed) | λ̇ (m)]`:
 ///
 /// - `ṗ_i = u_i = K ê_i` (eq. 18) with the boundary rule;
 /// - `Λ̇_i = w K_i K_iᵀ`, `λ̇_i = w K_i φ_i` (eq. 19–20), `K_i = K(p_i)`, `φ_i` measured;
@@ -129,16 +164,54 @@ pub fn robot_rates(
     out: &mut [f64],
 ) -> Result<RobotEstimates, QuadratureError> {
     let m = ctx.basis.len();
+    assert_eq!(out.len(), block_len(m));
+    let est = robot_terms(ctx, input, ws)?;
+    let (wk, kp) = (&ws.weighted_basis, &ws.basis_at_position);
+    out[0] = est.velocity.x;
+    out[1] = est.velocity.y;
+    let (a_rate, rest) = out[2..].split_at_mut(m);
+    let (big_rate, small_rate) = rest.split_at_mut(packed_len(m));
+    a_rate.copy_from_slice(&ws.a_rate);
+    for j in 0..m {
+        small_rate[j] = wk[j] * input.measurement;
+        for c in j..m {
+            big_rate[packed_index(m, j, c)] = wk[j] * kp[c];
+        }
+    }
+    Ok(est)
+}
+
+/// Length of robot i's compact rates ([`robot_terms`]): `[u (2) | w K_i (m) | K_i (m) | φ_i]`.
+pub fn compact_len(m: usize) -> usize {
+    3 + 2 * m
+}
+
+/// What [`robot_rates`] computes, without writing the `m²` entries of `Λ̇_i = w K_i K_iᵀ`
+/// (a rank-one matrix): afterwards `ws` holds `â̇_i` ([`RobotWorkspace::a_rate`]),
+/// `K_i = K(p_i)` ([`RobotWorkspace::basis_at_position`]) and `w K_i`
+/// ([`RobotWorkspace::weighted_basis`]), from which `Λ̇_i[j][c] = (w K_i)[j] K_i[c]` and
+/// `λ̇_i = (w K_i) φ_i` follow with the same bits as in [`robot_rates`].
+///
+/// # Errors
+/// As [`robot_rates`].
+///
+/// # Panics
+/// If the slices do not match the basis size m.
+pub fn robot_terms(
+    ctx: &AdaptiveContext<'_>,
+    input: &AdaptiveRobotInput<'_>,
+    ws: &mut RobotWorkspace,
+) -> Result<RobotEstimates, QuadratureError> {
+    let m = ctx.basis.len();
     let l = input.learner;
     assert_eq!(l.a_hat.len(), m);
-    assert_eq!(l.big_lambda.len(), m * m);
+    assert_eq!(l.big_lambda.len(), packed_len(m));
     assert_eq!(l.small_lambda.len(), m);
-    assert_eq!(out.len(), block_len(m));
     let p = input.position;
     // One pass: M̂, ∫(q−p)φ̂ and A = ∫ K(q)(q−p)ᵀ (m × 2), from one basis evaluation per
     // point, a batch of points at a time (structure of arrays; the lane loops and the
     // exponentials vectorise). acc = [M̂, ∫(x−px)φ̂, ∫(y−py)φ̂, A_00, A_01, A_10, …].
-    ws.basis_values.resize(m, 0.0);
+    ws.basis_at_position.resize(m, 0.0);
     ws.basis_rows.resize(m, [0.0; BATCH]);
     ws.acc.resize(3 + 2 * m, 0.0);
     let (rows, acc) = (&mut ws.basis_rows, &mut ws.acc);
@@ -202,30 +275,21 @@ pub fn robot_rates(
         let mut la = 0.0;
         for c in 0..m {
             fa += ws.f_matrix[j * m + c] * l.a_hat[c];
-            la += l.big_lambda[j * m + c] * l.a_hat[c];
+            la += l.lambda(j, c) * l.a_hat[c];
         }
         ws.f_times_a[j] = fa;
         ws.a_pre_rate[j] =
             -fa - g.gamma() * (la - l.small_lambda[j]) - g.consensus() * ws.consensus[j];
     }
     let weight = g.weight().weight(input.time, u);
-    ctx.basis.fill(p, &mut ws.basis_values);
-    let kp = &ws.basis_values;
-    out[0] = u.x;
-    out[1] = u.y;
-    let (a_rate, rest) = out[2..].split_at_mut(m);
-    let (big_rate, small_rate) = rest.split_at_mut(m * m);
+    ctx.basis.fill(p, &mut ws.basis_at_position);
+    ws.a_rate.resize(m, 0.0);
+    ws.weighted_basis.resize(m, 0.0);
     for j in 0..m {
         let pre = ws.a_pre_rate[j];
         let frozen = l.a_hat[j] <= g.a_min() && pre < 0.0;
-        a_rate[j] = if frozen { 0.0 } else { g.gain()[j] * pre };
-        small_rate[j] = weight * kp[j] * input.measurement;
-        // One triangle, mirrored: Λ̇ (and so Λ) is exactly symmetric.
-        for c in j..m {
-            let v = weight * kp[j] * kp[c];
-            big_rate[j * m + c] = v;
-            big_rate[c * m + j] = v;
-        }
+        ws.a_rate[j] = if frozen { 0.0 } else { g.gain()[j] * pre };
+        ws.weighted_basis[j] = weight * ws.basis_at_position[j];
     }
     Ok(RobotEstimates {
         mass_hat,
