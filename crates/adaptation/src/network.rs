@@ -70,9 +70,11 @@ fn with_neighbours<R>(
     }
 }
 
-/// Solve `A x = r` in place for a symmetric positive definite `A` (m × m, row-major):
-/// Cholesky `A = L Lᵀ` into `a`'s lower triangle, then two triangular solves into `r`.
-/// Returns `false` (leaving `r` unspecified) when a pivot is not positive.
+/// Solve `A x = r` in place for a symmetric positive definite `A` (m × m, row-major; only
+/// its lower triangle is read): Cholesky `A = L Lᵀ` into `a`'s lower triangle, with the
+/// *reciprocals* of L's diagonal on the diagonal (m divisions instead of m (m + 1) / 2 + 2m),
+/// then two triangular solves into `r`. Returns `false` (leaving `r` unspecified) when a
+/// pivot is not positive.
 fn cholesky_solve(a: &mut [f64], r: &mut [f64], m: usize) -> bool {
     for j in 0..m {
         let mut d = a[j * m + j];
@@ -82,14 +84,14 @@ fn cholesky_solve(a: &mut [f64], r: &mut [f64], m: usize) -> bool {
         if !(d > 0.0 && d.is_finite()) {
             return false;
         }
-        let d = d.sqrt();
-        a[j * m + j] = d;
+        let inv = 1.0 / d.sqrt();
+        a[j * m + j] = inv;
         for i in j + 1..m {
             let mut s = a[i * m + j];
             for k in 0..j {
                 s -= a[i * m + k] * a[j * m + k];
             }
-            a[i * m + j] = s / d;
+            a[i * m + j] = s * inv;
         }
     }
     for i in 0..m {
@@ -97,14 +99,14 @@ fn cholesky_solve(a: &mut [f64], r: &mut [f64], m: usize) -> bool {
         for k in 0..i {
             s -= a[i * m + k] * r[k];
         }
-        r[i] = s / a[i * m + i];
+        r[i] = s * a[i * m + i];
     }
     for i in (0..m).rev() {
         let mut s = r[i];
         for k in i + 1..m {
             s -= a[k * m + i] * r[k];
         }
-        r[i] = s / a[i * m + i];
+        r[i] = s * a[i * m + i];
     }
     true
 }
@@ -257,13 +259,12 @@ impl<S: SensoryFunction> AdaptiveSystem<S> {
                             neighbours: nb,
                         };
                         let result = if compact {
-                            robot_terms(&ctx, &input, ws).map(|est| {
+                            robot_terms(&ctx, &input, ws).inspect(|est| {
                                 out[0] = est.velocity.x;
                                 out[1] = est.velocity.y;
                                 out[2..2 + m].copy_from_slice(&ws.weighted_basis);
                                 out[2 + m..2 + 2 * m].copy_from_slice(&ws.basis_at_position);
                                 out[2 + 2 * m] = input.measurement;
-                                est
                             })
                         } else {
                             robot_rates(&ctx, &input, ws, out)
@@ -542,9 +543,9 @@ impl<S: SensoryFunction> AdaptiveSimulation<S> {
                     let a = &blk[2..2 + m];
                     for j in 0..m {
                         let gi = 1.0 / g.gain()[j];
-                        for c in 0..m {
-                            let k = packed_index(m, j.min(c), j.max(c));
-                            lhs[j * m + c] = dt * g.gamma() * big[k];
+                        // Lower triangle only (what the Cholesky reads): Λ[j][c] = Λ[c][j].
+                        for c in 0..=j {
+                            lhs[j * m + c] = dt * g.gamma() * big[packed_index(m, c, j)];
                         }
                         lhs[j * m + j] += gi;
                         rhs[j] = gi * a[j]

@@ -15,6 +15,18 @@ use std::f64::consts::PI;
 /// nothing (no constant term and every Gaussian far), nothing is skipped.
 pub const CUTOFF_SIGMAS: f64 = 8.0;
 
+/// `−1/(2σ²)`: the Gaussians' exponent is `d² · exponent_factor(σ)`.
+#[inline]
+fn exponent_factor(sigma: f64) -> f64 {
+    -0.5 / (sigma * sigma)
+}
+
+/// `1/(σ √(2π))`, the paper's normalisation (eq. 11, 35).
+#[inline]
+fn normalisation(sigma: f64) -> f64 {
+    1.0 / (sigma * (2.0 * PI).sqrt())
+}
+
 /// Whether `[lo, hi]` is farther than `CUTOFF_SIGMAS · σ` from `mu`.
 #[inline]
 fn far_1d(mu: f64, sigma: f64, lo: f64, hi: f64) -> bool {
@@ -83,27 +95,27 @@ pub struct Gaussian {
 }
 
 impl Gaussian {
-    /// `exp(−‖q − μ‖² / (2σ²)) / (σ √(2π))`, without the weight.
-    /// (With this crate's [`exp`](crate::exp), as every density here.)
+    /// `exp(−‖q − μ‖² / (2σ²)) / (σ √(2π))`, without the weight, evaluated as
+    /// `exp(‖q − μ‖² · c) · n` with `c = −1/(2σ²)` and `n = 1/(σ √(2π))` (no division per
+    /// point) and this crate's [`exp`](crate::exp), as every density here.
     #[inline]
     pub fn basis(&self, q: Point) -> f64 {
         let (dx, dy) = (q.x - self.mean.x, q.y - self.mean.y);
-        exp(-(dx * dx + dy * dy) / (2.0 * self.sigma * self.sigma))
-            / (self.sigma * (2.0 * PI).sqrt())
+        exp((dx * dx + dy * dy) * exponent_factor(self.sigma)) * normalisation(self.sigma)
     }
 
     /// [`Gaussian::basis`] at every lane of a batch (the same bits lane by lane).
     #[inline]
     fn basis_batch(&self, b: &PointBatch, out: &mut [f64; BATCH]) {
-        let s2 = 2.0 * self.sigma * self.sigma;
-        for k in 0..BATCH {
-            let (dx, dy) = (b.x[k] - self.mean.x, b.y[k] - self.mean.y);
-            out[k] = -(dx * dx + dy * dy) / s2;
+        let c = exponent_factor(self.sigma);
+        for ((o, &x), &y) in out.iter_mut().zip(&b.x).zip(&b.y) {
+            let (dx, dy) = (x - self.mean.x, y - self.mean.y);
+            *o = (dx * dx + dy * dy) * c;
         }
         exp_in_place(out);
-        let norm = self.sigma * (2.0 * PI).sqrt();
+        let n = normalisation(self.sigma);
         for o in out.iter_mut() {
-            *o /= norm;
+            *o *= n;
         }
     }
 
@@ -287,7 +299,7 @@ impl Axes {
             .map(|g| {
                 let ix = find(&mut xs, (g.mean.x, g.sigma));
                 let iy = find(&mut ys, (g.mean.y, g.sigma));
-                (ix, iy, 1.0 / (g.sigma * (2.0 * PI).sqrt()))
+                (ix, iy, normalisation(g.sigma))
             })
             .collect();
         Self { xs, ys, index }
@@ -424,11 +436,11 @@ impl BasisNetwork {
         let mut ey = [0.0; MAX_AXIS_FACTORS];
         for (e, &(mu, s)) in ex.iter_mut().zip(&axes.xs) {
             let d = q.x - mu;
-            *e = exp(-d * d / (2.0 * s * s));
+            *e = exp(d * d * exponent_factor(s));
         }
         for (e, &(mu, s)) in ey.iter_mut().zip(&axes.ys) {
             let d = q.y - mu;
-            *e = exp(-d * d / (2.0 * s * s));
+            *e = exp(d * d * exponent_factor(s));
         }
         for (o, &(ix, iy, norm)) in out.iter_mut().zip(&axes.index) {
             *o = norm * ex[ix] * ey[iy];
@@ -456,7 +468,6 @@ impl BasisNetwork {
     #[inline]
     fn gaussian_rows(&self, b: &PointBatch, mut f: impl FnMut(usize, &[f64; BATCH])) {
         let axes = &self.axes;
-        let (lo, hi) = b.bounds;
         if !axes.usable() {
             let keep = |g: &Gaussian| !g.far_from(b.bounds);
             let cut = self.constant || self.gaussians.iter().any(keep);
@@ -471,8 +482,27 @@ impl BasisNetwork {
             }
             return;
         }
-        let mut far_x = [false; MAX_AXIS_FACTORS];
-        let mut far_y = [false; MAX_AXIS_FACTORS];
+        // Stack room for the axis factors: small networks (the paper's has 3 + 3) zero
+        // a small buffer per batch.
+        if axes.xs.len() <= 4 && axes.ys.len() <= 4 {
+            self.separable_rows::<4>(b, f);
+        } else {
+            self.separable_rows::<MAX_AXIS_FACTORS>(b, f);
+        }
+    }
+
+    /// The separable branch of [`BasisNetwork::gaussian_rows`], with room for `N` factors
+    /// per axis.
+    #[inline]
+    fn separable_rows<const N: usize>(
+        &self,
+        b: &PointBatch,
+        mut f: impl FnMut(usize, &[f64; BATCH]),
+    ) {
+        let axes = &self.axes;
+        let (lo, hi) = b.bounds;
+        let mut far_x = [false; N];
+        let mut far_y = [false; N];
         for (far, &(mu, s)) in far_x.iter_mut().zip(&axes.xs) {
             *far = far_1d(mu, s, lo.x, hi.x);
         }
@@ -480,25 +510,27 @@ impl BasisNetwork {
             *far = far_1d(mu, s, lo.y, hi.y);
         }
         if !self.constant && axes.index.iter().all(|&(ix, iy, _)| far_x[ix] || far_y[iy]) {
-            far_x = [false; MAX_AXIS_FACTORS];
-            far_y = [false; MAX_AXIS_FACTORS];
+            far_x = [false; N];
+            far_y = [false; N];
         }
-        let mut ex = [[0.0; BATCH]; MAX_AXIS_FACTORS];
-        let mut ey = [[0.0; BATCH]; MAX_AXIS_FACTORS];
+        let mut ex = [[0.0; BATCH]; N];
+        let mut ey = [[0.0; BATCH]; N];
         for ((e, &(mu, s)), &far) in ex.iter_mut().zip(&axes.xs).zip(&far_x) {
             if !far {
+                let c = exponent_factor(s);
                 for (e, &x) in e.iter_mut().zip(&b.x) {
                     let d = x - mu;
-                    *e = -d * d / (2.0 * s * s);
+                    *e = d * d * c;
                 }
                 exp_in_place(e);
             }
         }
         for ((e, &(mu, s)), &far) in ey.iter_mut().zip(&axes.ys).zip(&far_y) {
             if !far {
+                let c = exponent_factor(s);
                 for (e, &y) in e.iter_mut().zip(&b.y) {
                     let d = y - mu;
-                    *e = -d * d / (2.0 * s * s);
+                    *e = d * d * c;
                 }
                 exp_in_place(e);
             }

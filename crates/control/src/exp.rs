@@ -26,9 +26,9 @@
 /// then sits in the low mantissa bits.
 const SHIFTER: f64 = 6_755_399_441_055_744.0;
 /// `ln 2`, high part (fdlibm's `ln2_hi`, 0x3fe62e42fee00000).
-const LN2_HI: f64 = 6.931_471_803_691_238_164_9e-1;
+const LN2_HI: f64 = f64::from_bits(0x3fe6_2e42_fee0_0000);
 /// `ln 2 − LN2_HI` (fdlibm's `ln2_lo`, 0x3dea39ef35793c76).
-const LN2_LO: f64 = 1.908_214_929_270_587_700_0e-10;
+const LN2_LO: f64 = f64::from_bits(0x3dea_39ef_3579_3c76);
 /// Arguments are clamped to `[−EXP_CLAMP, EXP_CLAMP]` (the results there are 0 and `+∞`).
 const EXP_CLAMP: f64 = 1000.0;
 
@@ -70,14 +70,8 @@ fn pow2(n: f64) -> f64 {
 /// ```
 #[inline(always)]
 pub fn exp(x: f64) -> f64 {
-    // Clamp (NaN passes through both comparisons and propagates).
-    let xc = if x < -EXP_CLAMP {
-        -EXP_CLAMP
-    } else if x > EXP_CLAMP {
-        EXP_CLAMP
-    } else {
-        x
-    };
+    // (`clamp` returns NaN for NaN, which then propagates.)
+    let xc = x.clamp(-EXP_CLAMP, EXP_CLAMP);
     // n = round(x / ln 2) as a float; |n| ≤ 1443.
     let n = (xc * std::f64::consts::LOG2_E + SHIFTER) - SHIFTER;
     let r = (xc - n * LN2_HI) - n * LN2_LO;
