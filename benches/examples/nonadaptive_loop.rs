@@ -1,0 +1,37 @@
+//! Non-adaptive steps in a loop, for profiling:
+//! `cargo run --release -p ladybug-benches --example nonadaptive_loop -- N STEPS`.
+use ladybug_benches::uniform_unit_square;
+use ladybug_control::{GaussianMixture, Integrator, LadybugLaw, NonAdaptiveSimulation};
+use ladybug_geometry::ConvexPolygon;
+use ladybug_quadrature::Rule;
+
+fn main() {
+    let args: Vec<usize> = std::env::args()
+        .skip(1)
+        .map(|a| a.parse().expect("integer"))
+        .collect();
+    let (n, steps) = (
+        args.first().copied().unwrap_or(10_000),
+        args.get(1).copied().unwrap_or(20),
+    );
+    let law = LadybugLaw::ladybug(1.0, 10.0, n, 1).expect("valid");
+    let mut sim = NonAdaptiveSimulation::new(
+        ConvexPolygon::unit_square(),
+        &uniform_unit_square(n, 3),
+        GaussianMixture::paper(),
+        Rule::default(),
+        law,
+        Integrator::Euler,
+        0.01,
+        false,
+    )
+    .expect("valid");
+    let t = std::time::Instant::now();
+    for _ in 0..steps {
+        sim.step().expect("step");
+    }
+    println!(
+        "n = {n}: {:.2} us per robot-step",
+        t.elapsed().as_secs_f64() / (steps * n) as f64 * 1e6
+    );
+}
