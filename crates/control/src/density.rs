@@ -221,7 +221,13 @@ impl SensoryFunction for GaussianMixture {
     /// Lane by lane the same arithmetic as [`SensoryFunction::value`], except that
     /// Gaussians beyond the cut-off ([`CUTOFF_SIGMAS`]) of the batch's cell are skipped.
     fn values(&self, b: &PointBatch, out: &mut [f64; BATCH]) {
-        let cut = self.offset > 0.0 || self.gaussians.iter().any(|g| !g.far_from(b.bounds));
+        // Skip far terms only if something positive is left (a zero-weight Gaussian near
+        // the cell does not count).
+        let cut = self.offset > 0.0
+            || self
+                .gaussians
+                .iter()
+                .any(|g| g.weight > 0.0 && !g.far_from(b.bounds));
         let mut sum = [0.0; BATCH];
         let mut e = [0.0; BATCH];
         for g in &self.gaussians {
@@ -425,10 +431,18 @@ impl BasisNetwork {
     /// The Gaussian components of K(q), separably when that saves exponentials.
     #[inline]
     fn fill_gaussians(&self, q: Point, out: &mut [f64]) {
+        self.each_gaussian(q, |j, v| out[j] = v);
+    }
+
+    /// Hand every Gaussian's value `G_j(q)` to `f(j, value)`, separably when that saves
+    /// exponentials (the same arithmetic, lane by lane, as the batched
+    /// [`BasisNetwork::fill_batch`]).
+    #[inline]
+    fn each_gaussian(&self, q: Point, mut f: impl FnMut(usize, f64)) {
         let axes = &self.axes;
         if !axes.usable() {
-            for (o, g) in out.iter_mut().zip(&self.gaussians) {
-                *o = g.basis(q);
+            for (j, g) in self.gaussians.iter().enumerate() {
+                f(j, g.basis(q));
             }
             return;
         }
@@ -442,8 +456,8 @@ impl BasisNetwork {
             let d = q.y - mu;
             *e = exp(d * d * exponent_factor(s));
         }
-        for (o, &(ix, iy, norm)) in out.iter_mut().zip(&axes.index) {
-            *o = norm * ex[ix] * ey[iy];
+        for (j, &(ix, iy, norm)) in axes.index.iter().enumerate() {
+            f(j, norm * ex[ix] * ey[iy]);
         }
     }
 
@@ -554,19 +568,12 @@ impl BasisNetwork {
         assert_eq!(a.len(), self.len(), "parameter vector length");
         let off = usize::from(self.constant);
         let c = if self.constant { a[0] } else { 0.0 };
-        // Same factors as `fill`, so K(q)ᵀ a and a · fill(q) agree to rounding of the sum.
-        let mut k = [0.0; 4 * MAX_AXIS_FACTORS];
-        if self.gaussians.len() <= 4 * MAX_AXIS_FACTORS {
-            let k = &mut k[..self.gaussians.len()];
-            self.fill_gaussians(q, k);
-            return c + k.iter().zip(&a[off..]).map(|(ki, ai)| ai * ki).sum::<f64>();
-        }
-        c + self
-            .gaussians
-            .iter()
-            .zip(&a[off..])
-            .map(|(g, ai)| ai * g.basis(q))
-            .sum::<f64>()
+        // Same factors and the same order as `fill` and `BasisDensity::values`, so the
+        // results agree bit for bit.
+        let a = &a[off..];
+        let mut sum = 0.0;
+        self.each_gaussian(q, |j, v| sum += a[j] * v);
+        c + sum
     }
 
     /// The sensory function `φ = K(q)ᵀ a` for true parameters `a` with every

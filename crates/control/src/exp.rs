@@ -13,7 +13,7 @@
 //! results that overflow, or underflow into the subnormals or to 0, come out of the
 //! multiplications themselves (no branch, no select: a final select stops LLVM from
 //! vectorising the loop). Measured against libm over [−745, 710]: at most 2 ulp
-//! apart (`tests/control.rs`, `fast_exp_matches_libm`).
+//! apart (`tests/kernels.rs`, `fast_exp_matches_libm`).
 //!
 //! Arguments are clamped to `[−1000, 1000]` first, where the result is already 0, resp.
 //! `+∞`; NaN gives NaN.

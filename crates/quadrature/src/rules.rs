@@ -324,7 +324,8 @@ struct PerPoint<F> {
 
 impl<F: FnMut(Point, f64, &mut [f64])> TriangleEvaluator for PerPoint<F> {
     fn with_abs(&mut self, t: &TriangleRule, tri: [Point; 3], acc: &mut [f64], abs: &mut [f64]) {
-        let scratch = self.scratch.get_or_insert_with(|| vec![0.0; acc.len()]);
+        let scratch = self.scratch.get_or_insert_with(Vec::new);
+        scratch.resize(acc.len(), 0.0);
         let (a, e1, e2) = (tri[0], tri[1] - tri[0], tri[2] - tri[0]);
         let area = 0.5 * (e1.x * e2.y - e1.y * e2.x);
         for (&[xi, eta], &w) in t.points.iter().zip(t.weights) {
@@ -404,7 +405,9 @@ impl<F: FnMut(&PointBatch, &mut [f64])> TriangleEvaluator for Batched<F> {
     fn with_abs(&mut self, t: &TriangleRule, tri: [Point; 3], acc: &mut [f64], abs: &mut [f64]) {
         let (scratch, bounds) = self
             .scratch
-            .get_or_insert_with(|| (vec![0.0; acc.len()], (tri[0], tri[0])));
+            .get_or_insert_with(|| (Vec::new(), (tri[0], tri[0])));
+        // (`set_bounds` may have created the scratch before its size was known.)
+        scratch.resize(acc.len(), 0.0);
         let bounds = *bounds;
         let (a, e1, e2) = (tri[0], tri[1] - tri[0], tri[2] - tri[0]);
         let area = 0.5 * (e1.x * e2.y - e1.y * e2.x);
