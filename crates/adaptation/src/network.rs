@@ -303,20 +303,30 @@ impl<S: SensoryFunction> Dynamics for AdaptiveSystem<S> {
     fn after_step(&mut self, x: &mut [f64]) {
         let m = self.basis.len();
         let a_min = self.gains.a_min();
-        for blk in x.chunks_exact_mut(block_len(m)) {
-            for a in &mut blk[2..2 + m] {
-                if *a < a_min {
-                    *a = a_min;
+        let region = &self.region;
+        // Per robot, in parallel; the count of projections is an integer sum (exact, so
+        // independent of how the work was split).
+        let projected: usize = x
+            .par_chunks_mut(block_len(m))
+            .with_min_len(MIN_ROBOTS_PER_TASK)
+            .map(|blk| {
+                for a in &mut blk[2..2 + m] {
+                    if *a < a_min {
+                        *a = a_min;
+                    }
                 }
-            }
-            let p = Point::new(blk[0], blk[1]);
-            if !self.region.contains(p) {
-                let q = self.region.closest_point(p);
-                blk[0] = q.x;
-                blk[1] = q.y;
-                self.projections += 1;
-            }
-        }
+                let p = Point::new(blk[0], blk[1]);
+                if region.contains(p) {
+                    0
+                } else {
+                    let q = region.closest_point(p);
+                    blk[0] = q.x;
+                    blk[1] = q.y;
+                    1
+                }
+            })
+            .sum();
+        self.projections += projected;
     }
 }
 
