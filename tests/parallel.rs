@@ -117,3 +117,79 @@ fn adaptive_steps_do_not_depend_on_threads() {
         );
     }
 }
+
+/// The partition alone, fresh and recomputed (buffers reused), in 1-, 2- and 3-thread
+/// pools. The partition is sequential today (a chunked parallel per-site phase was tried
+/// and measured no faster on 2 cores while doubling the output lists' memory, see
+/// docs/performance.md); this guards any future parallel route.
+#[test]
+fn voronoi_partition_does_not_depend_on_threads() {
+    use ladybug_geometry::{EdgeSource, VoronoiPartition};
+    // Every cell as (vertex bits, edge sources, neighbours, touches the boundary).
+    type Cells = Vec<(Vec<(u64, u64)>, Vec<EdgeSource>, Vec<usize>, bool)>;
+    fn cells(v: &VoronoiPartition) -> Cells {
+        (0..v.len())
+            .map(|i| {
+                (
+                    v.cell(i)
+                        .vertices()
+                        .iter()
+                        .map(|p| (p.x.to_bits(), p.y.to_bits()))
+                        .collect(),
+                    v.edge_sources(i).to_vec(),
+                    v.neighbors(i).to_vec(),
+                    v.touches_boundary(i),
+                )
+            })
+            .collect()
+    }
+    let square = ConvexPolygon::unit_square();
+    let polygon = ConvexPolygon::new(&[
+        Point::new(0.0, 0.0),
+        Point::new(2.0, -0.5),
+        Point::new(3.0, 0.7),
+        Point::new(2.5, 2.0),
+        Point::new(0.4, 2.2),
+        Point::new(-0.6, 1.0),
+    ])
+    .unwrap();
+    for (name, q) in [("unit square", &square), ("hexagon", &polygon)] {
+        let mut s = 0x2545_f491_4f6c_dd1du64;
+        let mut next = || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            (s >> 11) as f64 / (1u64 << 53) as f64
+        };
+        // Enough sites for the cells to be computed in parallel chunks (more than 16 000).
+        let sites: Vec<Point> = (0..20_000)
+            .map(|_| point_in(q, next(), next(), next()))
+            .collect();
+        // A fresh partition, then the same one reused for fewer sites (one thread) and
+        // again more (the per-task buffers are kept and reused).
+        let run = |threads: usize| -> Vec<Cells> {
+            pool(threads).install(|| {
+                let mut v = VoronoiPartition::new(q, &sites).unwrap();
+                let mut out = vec![cells(&v)];
+                for n in [6000, 20_000] {
+                    v.recompute(q, &sites[..n]).unwrap();
+                    out.push(cells(&v));
+                }
+                out
+            })
+        };
+        let one = run(1);
+        for threads in [2, 3] {
+            let other = run(threads);
+            for (step, (a, b)) in one.iter().zip(&other).enumerate() {
+                assert_eq!(a.len(), b.len());
+                for (i, (ca, cb)) in a.iter().zip(b).enumerate() {
+                    assert_eq!(
+                        ca, cb,
+                        "{name}, partition {step}, cell {i}: 1 and {threads} threads differ"
+                    );
+                }
+            }
+        }
+    }
+}
