@@ -254,6 +254,12 @@ trait Integrand: TriangleEvaluator {
         bounds: (Point, Point),
         out: &mut [f64],
     );
+    /// Add the integral over the fan of `v` (triangles `(v0, vk, vk+1)`) by `t`.
+    fn fan(&mut self, t: &TriangleRule, v: &[Point], bounds: (Point, Point), out: &mut [f64]) {
+        for k in 1..v.len() - 1 {
+            self.triangle(t, [v[0], v[k], v[k + 1]], bounds, out);
+        }
+    }
     /// Add `Σ w f(q)` over the listed points.
     fn points(
         &mut self,
@@ -277,9 +283,7 @@ fn run<I: Integrand>(
     let report = match *rule {
         Rule::Triangle { degree } => {
             let t = table(degree)?;
-            for k in 1..v.len() - 1 {
-                f.triangle(t, [v[0], v[k], v[k + 1]], bounds, out);
-            }
+            f.fan(t, v, bounds, out);
             Report {
                 evaluations: t.points.len() * (v.len() - 2),
                 error_estimate: None,
@@ -446,6 +450,33 @@ impl<F: FnMut(&PointBatch, &mut [f64])> Integrand for Batched<F> {
         out: &mut [f64],
     ) {
         Self::batches(&mut self.f, t, tri, bounds, out);
+    }
+
+    /// The fan's points in the same order as triangle by triangle, but batches run on
+    /// across triangles, so that rules with fewer than 16 points per triangle do not
+    /// leave lanes idle (degree 4: 6 points, 10 lanes of padding per triangle otherwise).
+    fn fan(&mut self, t: &TriangleRule, v: &[Point], bounds: (Point, Point), out: &mut [f64]) {
+        let mut batch = PointBatch::empty(bounds);
+        for k in 1..v.len() - 1 {
+            let (a, e1, e2) = (v[0], v[k] - v[0], v[k + 1] - v[0]);
+            let area = 0.5 * (e1.x * e2.y - e1.y * e2.x);
+            for (&[xi, eta], &w) in t.points.iter().zip(t.weights) {
+                let q = mapped(a, e1, e2, xi, eta);
+                let l = batch.len;
+                batch.x[l] = q.x;
+                batch.y[l] = q.y;
+                batch.w[l] = area * w;
+                batch.len += 1;
+                if batch.len == BATCH {
+                    (self.f)(&batch, out);
+                    batch.len = 0;
+                }
+            }
+        }
+        if batch.len > 0 {
+            batch.pad(v[0]);
+            (self.f)(&batch, out);
+        }
     }
 
     fn points(
