@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Regenerates the figures the README and docs embed (docs/figures/*.png) from a fresh
 # `ladybug reproduce` run. Usage: bash docs/regenerate-figures.sh
+# (docs/figures/scaling.svg comes from the step bench instead: see docs/performance.md.)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out=$(mktemp -d)

@@ -43,4 +43,10 @@ fn main() {
         "n = {n}: {:.2} us per robot-step",
         t.elapsed().as_secs_f64() / (steps * n) as f64 * 1e6
     );
+    // A hash of the final state's bits: equal across builds (e.g. with and without
+    // `-C target-cpu=native`) and thread counts exactly when the results are identical.
+    let hash = sim.state().iter().fold(0xcbf2_9ce4_8422_2325u64, |h, v| {
+        (h ^ v.to_bits()).wrapping_mul(0x0100_0000_01b3)
+    });
+    println!("state hash {hash:016x}");
 }

@@ -99,11 +99,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     {
         let root = SVGBackend::new(&tmp, (820, 520)).into_drawing_area();
         root.fill(&WHITE)?;
-        let ymax = series
-            .iter()
-            .flat_map(|s| s.1.iter().map(|p| p.1))
-            .fold(0.0, f64::max)
-            * 1.3;
+        let values = || series.iter().flat_map(|s| s.1.iter().map(|p| p.1));
+        let ymax = values().fold(0.0, f64::max) * 2.0;
+        let ymin = values().fold(f64::INFINITY, f64::min) * 0.15;
         let mut chart = ChartBuilder::on(&root)
             .caption(
                 "Time per robot-step against n (criterion medians)",
@@ -112,40 +110,46 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             .margin(12)
             .x_label_area_size(40)
             .y_label_area_size(60)
-            .build_cartesian_2d((5f64..2e5f64).log_scale(), 0f64..ymax)?;
+            .build_cartesian_2d((5f64..2e5f64).log_scale(), (ymin..ymax).log_scale())?;
         chart
             .configure_mesh()
             .x_desc("robots n")
             .y_desc("µs per robot-step")
+            .max_light_lines(1)
+            .y_labels(12)
+            .x_label_formatter(&|x| format!("{x:.0}"))
+            .y_label_formatter(&|y| format!("{y:.1}"))
             .label_style(("sans-serif", 13))
             .draw()?;
-        let colours = [
-            BLUE,
-            RED,
-            GREEN,
-            MAGENTA,
-            CYAN,
-            BLACK,
-            RGBColor(200, 120, 0),
-            RGBColor(120, 120, 120),
-        ];
+        // One colour per step kind; solid for 1 thread, dashed for 2 threads.
+        let colours = [BLUE, GREEN, RED, RGBColor(200, 120, 0)];
         for (k, (name, pts)) in series.iter().enumerate() {
-            let c = colours[k % colours.len()];
-            let style = if name.ends_with("2 threads") {
-                c.stroke_width(1)
+            let c = colours[(k / 2) % colours.len()];
+            if name.ends_with("2 threads") {
+                chart
+                    .draw_series(DashedLineSeries::new(
+                        pts.iter().copied(),
+                        6,
+                        4,
+                        c.stroke_width(2),
+                    ))?
+                    .label(name.as_str())
+                    .legend(move |(x, y)| {
+                        PathElement::new(vec![(x, y), (x + 7, y)], c.stroke_width(2))
+                    });
             } else {
-                c.stroke_width(2)
-            };
-            chart
-                .draw_series(LineSeries::new(pts.iter().copied(), style))?
-                .label(name.as_str())
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2))
-                });
+                chart
+                    .draw_series(LineSeries::new(pts.iter().copied(), c.stroke_width(2)))?
+                    .label(name.as_str())
+                    .legend(move |(x, y)| {
+                        PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2))
+                    });
+            }
             chart.draw_series(pts.iter().map(|&p| Circle::new(p, 3, c.filled())))?;
         }
         chart
             .configure_series_labels()
+            .position(SeriesLabelPosition::LowerRight)
             .background_style(WHITE.mix(0.85))
             .border_style(BLACK)
             .label_font(("sans-serif", 12))
