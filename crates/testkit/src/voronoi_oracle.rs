@@ -63,16 +63,29 @@ pub fn canonical(poly: &[Point], tol: f64) -> Vec<Point> {
         if n < 3 {
             return v;
         }
-        let mut drop = None;
+        // Drop the vertex nearest to the chord of its neighbours (ties by position), not
+        // the first one found: the result must not depend on where the polygon starts.
+        let mut drop: Option<(usize, f64)> = None;
         for k in 0..n {
             let (a, b, c) = (v[(k + n - 1) % n], v[k], v[(k + 1) % n]);
             let ac = c - a;
             let len = ac.norm();
-            if len > 0.0 && cross(ac.x, ac.y, b.x - a.x, b.y - a.y).abs() / len <= tol {
-                drop = Some(k);
-                break;
+            if len > 0.0 {
+                let dev = cross(ac.x, ac.y, b.x - a.x, b.y - a.y).abs() / len;
+                let better = match drop {
+                    None => true,
+                    Some((j, d)) => {
+                        // Exact total order on (deviation, x, y): any rotation picks the same.
+                        (dev, b.x, b.y).partial_cmp(&(d, v[j].x, v[j].y))
+                            == Some(std::cmp::Ordering::Less)
+                    }
+                };
+                if dev <= tol && better {
+                    drop = Some((k, dev));
+                }
             }
         }
+        let drop = drop.map(|(k, _)| k);
         match drop {
             Some(k) => {
                 v.remove(k);
