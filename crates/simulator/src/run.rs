@@ -39,7 +39,8 @@ fn gaussian_centres(d: &Density) -> Vec<[f64; 2]> {
 trait Runner {
     fn step(&mut self) -> Result<(), ladybug_control::ControlError>;
     fn time(&self) -> f64;
-    fn positions(&self) -> Vec<Point>;
+    /// The current positions into `out` (reused: no allocation once warm).
+    fn positions_into(&self, out: &mut Vec<Point>);
     /// The metrics at the current state (the explored fraction is filled in by the loop).
     fn metrics(&mut self) -> Result<Record, ladybug_control::ControlError>;
 }
@@ -51,8 +52,9 @@ impl Runner for NonAdaptiveSimulation<Density> {
     fn time(&self) -> f64 {
         NonAdaptiveSimulation::time(self)
     }
-    fn positions(&self) -> Vec<Point> {
-        NonAdaptiveSimulation::positions(self)
+    fn positions_into(&self, out: &mut Vec<Point>) {
+        out.clear();
+        out.extend(self.state().chunks_exact(2).map(|c| Point::new(c[0], c[1])));
     }
     fn metrics(&mut self) -> Result<Record, ladybug_control::ControlError> {
         let s = self.snapshot()?;
@@ -77,8 +79,10 @@ impl Runner for AdaptiveSimulation<BasisDensity> {
     fn time(&self) -> f64 {
         AdaptiveSimulation::time(self)
     }
-    fn positions(&self) -> Vec<Point> {
-        AdaptiveSimulation::positions(self)
+    fn positions_into(&self, out: &mut Vec<Point>) {
+        let b = ladybug_adaptation::block_len(self.system().basis_len());
+        out.clear();
+        out.extend(self.state().chunks_exact(b).map(|c| Point::new(c[0], c[1])));
     }
     fn metrics(&mut self) -> Result<Record, ladybug_control::ControlError> {
         let m = AdaptiveSimulation::metrics(self)?;
@@ -141,15 +145,16 @@ fn drive(
             trajectory.push(to_xy(at));
             Ok(())
         };
-    let mut prev = sim.positions();
+    let (mut prev, mut now) = (Vec::new(), Vec::new());
+    sim.positions_into(&mut prev);
     record(sim, explored, &prev)?;
     for k in 1..=steps {
         sim.step().map_err(|e| fail(sim, e))?;
-        let now = sim.positions();
+        sim.positions_into(&mut now);
         for (i, (a, b)) in prev.iter().zip(&now).enumerate() {
             explored.add_segment(i, *a, *b);
         }
-        prev = now;
+        std::mem::swap(&mut prev, &mut now);
         if k % every == 0 || k == steps {
             record(sim, explored, &prev)?;
             progress(k as f64 / steps as f64);
