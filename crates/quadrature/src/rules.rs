@@ -377,9 +377,32 @@ struct Batched<F> {
     scratch: Option<(Vec<f64>, (Point, Point))>,
 }
 
+/// The points of `t` on triangle `tri`, [`BATCH`] at a time, each batch handed to `each`.
+#[inline]
+fn triangle_batches(
+    t: &TriangleRule,
+    tri: [Point; 3],
+    bounds: (Point, Point),
+    mut each: impl FnMut(&PointBatch),
+) {
+    let (a, e1, e2) = (tri[0], tri[1] - tri[0], tri[2] - tri[0]);
+    let area = 0.5 * (e1.x * e2.y - e1.y * e2.x);
+    let mut batch = PointBatch::empty(bounds);
+    for (pts, ws) in t.points.chunks(BATCH).zip(t.weights.chunks(BATCH)) {
+        batch.len = pts.len();
+        for (k, (&[xi, eta], &w)) in pts.iter().zip(ws).enumerate() {
+            let q = mapped(a, e1, e2, xi, eta);
+            batch.x[k] = q.x;
+            batch.y[k] = q.y;
+            batch.w[k] = area * w;
+        }
+        batch.pad(a);
+        each(&batch);
+    }
+}
+
 impl<F: FnMut(&PointBatch, &mut [f64])> Batched<F> {
-    /// Call `f` on the points of `t` on `tri`, [`BATCH`] at a time; `each` sees every
-    /// batch's output buffer after the call (for `∫|f|`).
+    /// Call `f` on the points of `t` on `tri`, [`BATCH`] at a time.
     #[inline]
     fn batches(
         f: &mut F,
@@ -388,20 +411,7 @@ impl<F: FnMut(&PointBatch, &mut [f64])> Batched<F> {
         bounds: (Point, Point),
         out: &mut [f64],
     ) {
-        let (a, e1, e2) = (tri[0], tri[1] - tri[0], tri[2] - tri[0]);
-        let area = 0.5 * (e1.x * e2.y - e1.y * e2.x);
-        let mut batch = PointBatch::empty(bounds);
-        for (pts, ws) in t.points.chunks(BATCH).zip(t.weights.chunks(BATCH)) {
-            batch.len = pts.len();
-            for (k, (&[xi, eta], &w)) in pts.iter().zip(ws).enumerate() {
-                let q = mapped(a, e1, e2, xi, eta);
-                batch.x[k] = q.x;
-                batch.y[k] = q.y;
-                batch.w[k] = area * w;
-            }
-            batch.pad(a);
-            f(&batch, out);
-        }
+        triangle_batches(t, tri, bounds, |batch| f(batch, out));
     }
 }
 
@@ -413,25 +423,15 @@ impl<F: FnMut(&PointBatch, &mut [f64])> TriangleEvaluator for Batched<F> {
         // (`set_bounds` may have created the scratch before its size was known.)
         scratch.resize(acc.len(), 0.0);
         let bounds = *bounds;
-        let (a, e1, e2) = (tri[0], tri[1] - tri[0], tri[2] - tri[0]);
-        let area = 0.5 * (e1.x * e2.y - e1.y * e2.x);
-        let mut batch = PointBatch::empty(bounds);
-        for (pts, ws) in t.points.chunks(BATCH).zip(t.weights.chunks(BATCH)) {
-            batch.len = pts.len();
-            for (k, (&[xi, eta], &w)) in pts.iter().zip(ws).enumerate() {
-                let q = mapped(a, e1, e2, xi, eta);
-                batch.x[k] = q.x;
-                batch.y[k] = q.y;
-                batch.w[k] = area * w;
-            }
-            batch.pad(a);
+        let f = &mut self.f;
+        triangle_batches(t, tri, bounds, |batch| {
             scratch.fill(0.0);
-            (self.f)(&batch, scratch);
+            f(batch, scratch);
             for ((s, a), m) in scratch.iter().zip(acc.iter_mut()).zip(abs.iter_mut()) {
                 *a += s;
                 *m += s.abs();
             }
-        }
+        });
     }
 
     fn plain(&mut self, t: &TriangleRule, tri: [Point; 3], acc: &mut [f64]) {
