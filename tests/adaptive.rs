@@ -9,7 +9,7 @@ use ladybug_adaptation::{
 use ladybug_control::{BasisDensity, BasisNetwork, ControlError, Integrator, LadybugLaw};
 use ladybug_geometry::{ConvexPolygon, Point};
 use ladybug_quadrature::Rule;
-use ladybug_testkit::strategies::{config, point_in};
+use ladybug_testkit::strategies::{config, seeded_points};
 use nalgebra::{DMatrix, SymmetricEigen};
 use proptest::prelude::*;
 
@@ -19,17 +19,7 @@ fn small_network() -> BasisNetwork {
 }
 
 fn starts(n: usize, seed: u64) -> Vec<Point> {
-    let q = ConvexPolygon::unit_square();
-    let mut s = seed | 1;
-    let mut next = || {
-        s ^= s << 13;
-        s ^= s >> 7;
-        s ^= s << 17;
-        (s >> 11) as f64 / (1u64 << 53) as f64
-    };
-    (0..n)
-        .map(|_| point_in(&q, next(), next(), next()))
-        .collect()
+    seeded_points(&ConvexPolygon::unit_square(), n, seed)
 }
 
 #[allow(clippy::too_many_arguments)]

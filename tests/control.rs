@@ -9,7 +9,7 @@ use ladybug_control::{
 };
 use ladybug_geometry::{ConvexPolygon, Point, Vector, VoronoiPartition};
 use ladybug_quadrature::Rule;
-use ladybug_testkit::strategies::{config, point_in, region_and_generators};
+use ladybug_testkit::strategies::{config, point_in, region_and_generators, seeded_points};
 use proptest::prelude::*;
 
 /// A quadratic density `φ(q) = 1 + c ‖q − m‖²`, c ≥ 0: strictly positive, and integrated
@@ -119,19 +119,6 @@ proptest! {
     }
 }
 
-fn start_inside(q: &ConvexPolygon, n: usize, seed: u64) -> Vec<Point> {
-    let mut s = seed | 1;
-    let mut next = || {
-        s ^= s << 13;
-        s ^= s >> 7;
-        s ^= s << 17;
-        (s >> 11) as f64 / (1u64 << 53) as f64
-    };
-    (0..n)
-        .map(|_| point_in(q, next(), next(), next()))
-        .collect()
-}
-
 proptest! {
     #![proptest_config(config(24, 0x6c61_6479_0006, "proptest-regressions/control-sim.txt"))]
 
@@ -192,7 +179,7 @@ proptest! {
 fn basic_law_converges() {
     let q = ConvexPolygon::unit_square();
     for (n, seed) in [(3, 11), (5, 12), (8, 13), (10, 14)] {
-        let start = start_inside(&q, n, seed);
+        let start = seeded_points(&q, n, seed);
         let law = LadybugLaw::basic(1.0, n).unwrap();
         // dt k = 0.9: close to Lloyd's iteration, stable (bound 2/k) and invariant (≤ 1/k).
         let mut sim = NonAdaptiveSimulation::new(

@@ -18,7 +18,7 @@ use ladybug_control::{
 use ladybug_geometry::{ConvexPolygon, Point, PolygonView, VoronoiPartition};
 use ladybug_quadrature::exact::monomial_moment;
 use ladybug_quadrature::{BATCH, PointBatch, Rule, coverage_moments, integrate, integrate_batched};
-use ladybug_testkit::strategies::{config, convex_polygon, point_in};
+use ladybug_testkit::strategies::{config, convex_polygon, seeded_points};
 use nalgebra::DMatrix;
 use proptest::prelude::*;
 use std::f64::consts::PI;
@@ -165,17 +165,6 @@ fn bbox(v: &[Point]) -> (Point, Point) {
         hi = Point::new(hi.x.max(p.x), hi.y.max(p.y));
     }
     (lo, hi)
-}
-
-/// `n` robots uniformly in `q`, reproducibly.
-fn robots_in(q: &ConvexPolygon, n: usize, seed: u64) -> Vec<Point> {
-    let mut rng = Rng::new(seed);
-    (0..n)
-        .map(|_| {
-            let (u, v, t) = (rng.next(), rng.next(), rng.next());
-            point_in(q, u, v, t)
-        })
-        .collect()
 }
 
 /// The paper's true parameters for its basis network (sec. IV-B).
@@ -508,7 +497,7 @@ fn check_unit_square_batch(b: &PointBatch) -> Result<(f64, f64), TestCaseError> 
 #[test]
 fn batched_densities_match_scalar_and_plain_on_real_batches() {
     let q = ConvexPolygon::unit_square();
-    let robots = robots_in(&q, 30, 0xba7c);
+    let robots = seeded_points(&q, 30, 0xba7c);
     let v = VoronoiPartition::new(&q, &robots).unwrap();
     let rules = [
         Rule::default(),
@@ -555,7 +544,7 @@ proptest! {
 #[test]
 fn batched_densities_match_scalar_and_plain_on_adaptive_batches() {
     let q = ConvexPolygon::unit_square();
-    let robots = robots_in(&q, 30, 0xba7c);
+    let robots = seeded_points(&q, 30, 0xba7c);
     let v = VoronoiPartition::new(&q, &robots).unwrap();
     let rule = Rule::adaptive(1e-8).unwrap();
     let mut worst = (0.0f64, 0.0f64);
@@ -732,7 +721,7 @@ fn cut_bound(terms: &[(Gaussian, f64)], bx: (Point, Point)) -> (f64, usize) {
 /// The 10 × 10 square, 120 robots: cells of size ~1 against σ = 0.2 (8σ = 1.6).
 fn big_square() -> (ConvexPolygon, VoronoiPartition) {
     let q = ConvexPolygon::rectangle(0.0, 0.0, 10.0, 10.0).unwrap();
-    let robots = robots_in(&q, 120, 0xc0ff);
+    let robots = seeded_points(&q, 120, 0xc0ff);
     let v = VoronoiPartition::new(&q, &robots).unwrap();
     (q, v)
 }
@@ -1021,7 +1010,7 @@ fn cut_off_never_leaves_nothing() {
 
 fn check_cell_coverage_200(rules: &[Rule]) {
     let q = ConvexPolygon::unit_square();
-    let robots = robots_in(&q, 200, 0x200);
+    let robots = seeded_points(&q, 200, 0x200);
     let v = VoronoiPartition::new(&q, &robots).unwrap();
     let mix = GaussianMixture::paper();
     let plain_mix = PlainMixture::of(&mix);
@@ -1408,7 +1397,7 @@ fn check_robot_rates(
 fn robot_rates_match_plain_eq_14_and_21() {
     let q = ConvexPolygon::unit_square();
     let net = BasisNetwork::paper();
-    let robots = robots_in(&q, 16, 0xada);
+    let robots = seeded_points(&q, 16, 0xada);
     let mut rng = Rng::new(0xa4a7);
     let mut a_hats = vec![paper_a(), vec![1.0; 10], vec![0.1; 10]];
     a_hats.push((0..10).map(|_| rng.range(0.1, 20.0)).collect());
@@ -1456,7 +1445,7 @@ proptest! {
                 .collect();
             BasisNetwork::new(false, &centres).unwrap()
         };
-        let robots = robots_in(&q, 12, seed);
+        let robots = seeded_points(&q, 12, seed);
         let (_, caught) = check_robot_rates(&net, &a, &robots, &Rule::default(), None)?;
         prop_assert_eq!(caught, 2 * robots.len());
     }
@@ -1467,7 +1456,7 @@ proptest! {
 fn robot_rates_match_plain_adaptive_rule() {
     let q = ConvexPolygon::unit_square();
     let net = BasisNetwork::paper();
-    let robots = robots_in(&q, 16, 0xada);
+    let robots = seeded_points(&q, 16, 0xada);
     // Tolerances as for the fixed rules, plus 2τ ∫|f_c| in case the two routes refine
     // differently (see `plain_adaptive`).
     let rule = Rule::adaptive(1e-10).unwrap();
@@ -1636,7 +1625,7 @@ proptest! {
 #[test]
 fn integrate_batched_is_integrate_on_polynomials_adaptive_rule() {
     let q = ConvexPolygon::unit_square();
-    let robots = robots_in(&q, 20, 0x77);
+    let robots = seeded_points(&q, 20, 0x77);
     let v = VoronoiPartition::new(&q, &robots).unwrap();
     for i in 0..v.len() {
         check_batched_polynomial(v.cell(i), &Rule::adaptive(1e-9).unwrap(), 6).unwrap();

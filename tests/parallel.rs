@@ -9,20 +9,10 @@ use ladybug_control::{
 };
 use ladybug_geometry::{ConvexPolygon, Point};
 use ladybug_quadrature::Rule;
-use ladybug_testkit::strategies::point_in;
+use ladybug_testkit::strategies::seeded_points;
 
 fn starts(n: usize) -> Vec<Point> {
-    let q = ConvexPolygon::unit_square();
-    let mut s = 0x9e37_79b9_7f4a_7c15u64;
-    let mut next = || {
-        s ^= s << 13;
-        s ^= s >> 7;
-        s ^= s << 17;
-        (s >> 11) as f64 / (1u64 << 53) as f64
-    };
-    (0..n)
-        .map(|_| point_in(&q, next(), next(), next()))
-        .collect()
+    seeded_points(&ConvexPolygon::unit_square(), n, 0x9e37_79b9_7f4a_7c15)
 }
 
 fn pool(threads: usize) -> rayon::ThreadPool {
@@ -154,19 +144,10 @@ fn voronoi_partition_does_not_depend_on_threads() {
     ])
     .unwrap();
     for (name, q) in [("unit square", &square), ("hexagon", &polygon)] {
-        let mut s = 0x2545_f491_4f6c_dd1du64;
-        let mut next = || {
-            s ^= s << 13;
-            s ^= s >> 7;
-            s ^= s << 17;
-            (s >> 11) as f64 / (1u64 << 53) as f64
-        };
-        // Enough sites for the cells to be computed in parallel chunks (more than 16 000).
-        let sites: Vec<Point> = (0..20_000)
-            .map(|_| point_in(q, next(), next(), next()))
-            .collect();
-        // A fresh partition, then the same one reused for fewer sites (one thread) and
-        // again more (the per-task buffers are kept and reused).
+        // 20 000 sites: enough for a parallel route to split them into many chunks.
+        let sites = seeded_points(q, 20_000, 0x2545_f491_4f6c_dd1d);
+        // A fresh partition, then the same one reused for fewer sites and again more
+        // (buffers kept and reused).
         let run = |threads: usize| -> Vec<Cells> {
             pool(threads).install(|| {
                 let mut v = VoronoiPartition::new(q, &sites).unwrap();

@@ -7,7 +7,7 @@ use crate::robot::{
 };
 use ladybug_control::{
     BasisNetwork, ControlError, Dynamics, Integrator, LadybugLaw, SensoryFunction, Stepper,
-    network_coverage,
+    network_coverage, positions_in_region,
 };
 use ladybug_geometry::{ConvexPolygon, Point, VoronoiPartition};
 use ladybug_quadrature::Rule;
@@ -197,15 +197,7 @@ impl<S: SensoryFunction> AdaptiveSystem<S> {
         let b = block_len(m);
         let width = if compact { compact_len(m) } else { b };
         let n = self.robots();
-        self.positions.clear();
-        for blk in x.chunks_exact(b) {
-            let p = Point::new(blk[0], blk[1]);
-            self.positions.push(if self.region.contains(p) {
-                p
-            } else {
-                self.region.closest_point(p)
-            });
-        }
+        positions_in_region(&self.region, x, b, &mut self.positions);
         self.partition.recompute(&self.region, &self.positions)?;
         self.f_times_a.resize(n * m, 0.0);
         self.consensus.resize(n * m, 0.0);

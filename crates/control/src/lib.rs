@@ -54,5 +54,6 @@ pub use law::{
     GainMatrix, LadybugLaw, effective_exploration_gain, exploration_gains, perpendicular,
 };
 pub use network::{
-    CoverageNetwork, NonAdaptiveSimulation, RobotInput, RobotUpdate, Snapshot, robot_control,
+    CoverageNetwork, NonAdaptiveSimulation, RobotInput, RobotUpdate, Snapshot, positions_in_region,
+    robot_control,
 };

@@ -202,15 +202,7 @@ impl<S: SensoryFunction> Dynamics for CoverageNetwork<S> {
 
     fn derivative(&mut self, _t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), ControlError> {
         let mut positions = std::mem::take(&mut self.positions);
-        positions.clear();
-        for c in x.chunks_exact(2) {
-            let p = Point::new(c[0], c[1]);
-            positions.push(if self.region.contains(p) {
-                p
-            } else {
-                self.region.closest_point(p)
-            });
-        }
+        positions_in_region(&self.region, x, 2, &mut positions);
         let result = self.evaluate(&positions);
         self.positions = positions;
         result?;
@@ -232,6 +224,27 @@ impl<S: SensoryFunction> Dynamics for CoverageNetwork<S> {
             }
         }
     }
+}
+
+/// The robots' positions from a flat state of `stride` numbers per robot (`[x, y, …]`)
+/// into `out` (reused): a position outside Q (beyond the boundary tolerance, as an RK4
+/// stage can leave it) is replaced by its closest point of Q, so that the partition is
+/// always defined.
+pub fn positions_in_region(
+    region: &ConvexPolygon,
+    state: &[f64],
+    stride: usize,
+    out: &mut Vec<Point>,
+) {
+    out.clear();
+    out.extend(state.chunks_exact(stride).map(|c| {
+        let p = Point::new(c[0], c[1]);
+        if region.contains(p) {
+            p
+        } else {
+            region.closest_point(p)
+        }
+    }));
 }
 
 /// A validated non-adaptive run: the network, its stepper and its state.

@@ -64,6 +64,21 @@ pub fn convex_polygon() -> impl Strategy<Value = ConvexPolygon> {
     convex_polygon_at(1.0, 0.0)
 }
 
+/// `n` points in `q` from a fixed seed, for tests that need a deterministic
+/// configuration outside proptest: xorshift64 (state `seed | 1`) drives [`point_in`].
+pub fn seeded_points(q: &ConvexPolygon, n: usize, seed: u64) -> Vec<Point> {
+    let mut s = seed | 1;
+    let mut next = || {
+        s ^= s << 13;
+        s ^= s >> 7;
+        s ^= s << 17;
+        (s >> 11) as f64 / (1u64 << 53) as f64
+    };
+    (0..n)
+        .map(|_| point_in(q, next(), next(), next()))
+        .collect()
+}
+
 /// Map `(u, v, t)` in the unit cube to a point of `q`, uniformly by area: pick the fan
 /// triangle by `t`, then a uniform point in it by the folded `(u, v)`.
 pub fn point_in(q: &ConvexPolygon, u: f64, v: f64, t: f64) -> Point {
