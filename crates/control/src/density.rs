@@ -27,6 +27,27 @@ fn normalisation(sigma: f64) -> f64 {
     1.0 / (sigma * (2.0 * PI).sqrt())
 }
 
+/// One axis's factors `exp((t − μ)² · (−1/(2σ²)))` at every lane, for each `(μ, σ)` not
+/// marked `far` (those rows stay 0).
+#[inline]
+fn axis_factors(
+    factors: &[(f64, f64)],
+    far: &[bool],
+    coords: &[f64; BATCH],
+    out: &mut [[f64; BATCH]],
+) {
+    for ((e, &(mu, s)), &far) in out.iter_mut().zip(factors).zip(far) {
+        if !far {
+            let c = exponent_factor(s);
+            for (e, &t) in e.iter_mut().zip(coords) {
+                let d = t - mu;
+                *e = d * d * c;
+            }
+            exp_in_place(e);
+        }
+    }
+}
+
 /// Whether `[lo, hi]` is farther than `CUTOFF_SIGMAS · σ` from `mu`.
 #[inline]
 fn far_1d(mu: f64, sigma: f64, lo: f64, hi: f64) -> bool {
@@ -529,26 +550,8 @@ impl BasisNetwork {
         }
         let mut ex = [[0.0; BATCH]; N];
         let mut ey = [[0.0; BATCH]; N];
-        for ((e, &(mu, s)), &far) in ex.iter_mut().zip(&axes.xs).zip(&far_x) {
-            if !far {
-                let c = exponent_factor(s);
-                for (e, &x) in e.iter_mut().zip(&b.x) {
-                    let d = x - mu;
-                    *e = d * d * c;
-                }
-                exp_in_place(e);
-            }
-        }
-        for ((e, &(mu, s)), &far) in ey.iter_mut().zip(&axes.ys).zip(&far_y) {
-            if !far {
-                let c = exponent_factor(s);
-                for (e, &y) in e.iter_mut().zip(&b.y) {
-                    let d = y - mu;
-                    *e = d * d * c;
-                }
-                exp_in_place(e);
-            }
-        }
+        axis_factors(&axes.xs, &far_x, &b.x, &mut ex);
+        axis_factors(&axes.ys, &far_y, &b.y, &mut ey);
         let mut row = [0.0; BATCH];
         for (j, &(ix, iy, norm)) in axes.index.iter().enumerate() {
             let (x, y) = (&ex[ix], &ey[iy]);
