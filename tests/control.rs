@@ -5,10 +5,10 @@
 use ladybug_control::{
     BasisNetwork, ControlError, GainMatrix, Gaussian, GaussianMixture, Integrator, LadybugLaw,
     NonAdaptiveSimulation, SensoryFunction, coverage_cost, exploration_gains, network_coverage,
-    perpendicular,
+    perpendicular, values_per_point,
 };
 use ladybug_geometry::{ConvexPolygon, Point, Vector, VoronoiPartition};
-use ladybug_quadrature::Rule;
+use ladybug_quadrature::{BATCH, PointBatch, Rule};
 use ladybug_testkit::strategies::{config, point_in, region_and_generators, seeded_points};
 use proptest::prelude::*;
 
@@ -24,6 +24,13 @@ struct Quadratic {
 impl SensoryFunction for Quadratic {
     fn value(&self, q: Point) -> f64 {
         1.0 + self.c * (q - self.m).norm_squared()
+    }
+    fn values(&self, batch: &PointBatch, out: &mut [f64; BATCH]) {
+        values_per_point(self, batch, out);
+    }
+    /// `φ ≥ 1` everywhere (c ≥ 0), attained at `m` (or approached, if m is outside).
+    fn lower_bound_on(&self, _: &ConvexPolygon) -> (f64, Point) {
+        (1.0, self.m)
     }
 }
 

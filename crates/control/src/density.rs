@@ -62,28 +62,18 @@ pub trait SensoryFunction: Send + Sync {
 
     /// `φ` at every lane of a batch of quadrature points (the padding lanes included):
     /// `out[k] = φ(q_k)`, up to the documented cut-off of far terms ([`CUTOFF_SIGMAS`]).
-    /// The default calls [`SensoryFunction::value`] per lane; the Gaussian densities
-    /// override it with vectorised exponentials.
-    fn values(&self, batch: &PointBatch, out: &mut [f64; BATCH]) {
-        for (k, o) in out.iter_mut().enumerate() {
-            *o = self.value(batch.point(k));
-        }
-    }
+    ///
+    /// Every quadrature rule of the controllers evaluates `φ` through this method, so it
+    /// is required: there is no per-point default a wrapper could silently fall back to.
+    /// The Gaussian densities compute it with vectorised exponentials; a density with no
+    /// batched form may call [`values_per_point`] explicitly.
+    fn values(&self, batch: &PointBatch, out: &mut [f64; BATCH]);
 
-    /// A lower bound of `φ` over the polygon and where it was found, used to check strict
-    /// positivity on Q. The default samples the vertices and the centroid, which is a
-    /// valid bound only for functions that attain their minimum there; implementations
-    /// override it with a rigorous bound.
-    fn lower_bound_on(&self, q: &ConvexPolygon) -> (f64, Point) {
-        let mut best = (f64::INFINITY, q.centroid());
-        for &v in q.vertices().iter().chain(std::iter::once(&q.centroid())) {
-            let x = self.value(v);
-            if x.is_nan() || x < best.0 {
-                best = (x, v);
-            }
-        }
-        best
-    }
+    /// A rigorous lower bound of `φ` over the polygon and where it is attained (or
+    /// approached), used to check strict positivity on Q. Required, like
+    /// [`SensoryFunction::values`]: a sampled bound is valid only for functions whose
+    /// minimum lies at the sampled points, so each density states its own.
+    fn lower_bound_on(&self, q: &ConvexPolygon) -> (f64, Point);
 
     /// `Ok` if `φ` is strictly positive (and finite) on `q`.
     ///
@@ -100,6 +90,20 @@ pub trait SensoryFunction: Send + Sync {
                 bound,
             })
         }
+    }
+}
+
+/// `out[k] = f.value(q_k)` lane by lane: the per-point form of
+/// [`SensoryFunction::values`], for densities that have no batched evaluation (a test's
+/// polynomial, a user's closure). It is one call per point, so an implementation that
+/// uses it says so explicitly.
+pub fn values_per_point<F: SensoryFunction + ?Sized>(
+    f: &F,
+    batch: &PointBatch,
+    out: &mut [f64; BATCH],
+) {
+    for (k, o) in out.iter_mut().enumerate() {
+        *o = f.value(batch.point(k));
     }
 }
 
