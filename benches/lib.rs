@@ -1,6 +1,7 @@
 //! Seeded inputs shared by the benches.
 
 use ladybug_geometry::{ConvexPolygon, Point, VoronoiPartition};
+use ladybug_quadrature::simd::{self, SimdLevel};
 use ladybug_quadrature::{Rule, coverage_moments};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -53,4 +54,18 @@ pub fn lloyd_partition(n: usize, seed: u64, iterations: usize) -> (Vec<Point>, V
             .expect("centroids are distinct and inside Q");
     }
     (p, v)
+}
+
+/// The SIMD level for an example or bench run: `LADYBUG_SIMD=baseline|avx2|avx512` forces
+/// it (for measuring the levels side by side), unset leaves the best available. Returns
+/// the level that runs.
+///
+/// # Panics
+/// On an unknown name or a level this CPU cannot run (a bench's input error).
+pub fn simd_level_from_env() -> SimdLevel {
+    if let Ok(name) = std::env::var("LADYBUG_SIMD") {
+        let level: SimdLevel = name.parse().expect("LADYBUG_SIMD");
+        simd::force_level(Some(level)).expect("LADYBUG_SIMD");
+    }
+    simd::active_level()
 }

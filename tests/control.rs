@@ -5,7 +5,7 @@
 use ladybug_control::{
     BasisNetwork, ControlError, GainMatrix, Gaussian, GaussianMixture, Integrator, LadybugLaw,
     NonAdaptiveSimulation, SensoryFunction, coverage_cost, exploration_gains, network_coverage,
-    perpendicular, values_per_point,
+    perpendicular, values_chunk_per_point,
 };
 use ladybug_geometry::{ConvexPolygon, Point, Vector, VoronoiPartition};
 use ladybug_quadrature::{BATCH, PointBatch, Rule};
@@ -25,8 +25,8 @@ impl SensoryFunction for Quadratic {
     fn value(&self, q: Point) -> f64 {
         1.0 + self.c * (q - self.m).norm_squared()
     }
-    fn values(&self, batch: &PointBatch, out: &mut [f64; BATCH]) {
-        values_per_point(self, batch, out);
+    fn values_chunk(&self, batches: &[PointBatch], out: &mut [[f64; BATCH]]) {
+        values_chunk_per_point(self, batches, out);
     }
     /// `φ ≥ 1` everywhere (c ≥ 0), attained at `m` (or approached, if m is outside).
     fn lower_bound_on(&self, _: &ConvexPolygon) -> (f64, Point) {

@@ -1341,7 +1341,7 @@ fn check_robot_rates(
             );
         }
         let (f_plain, f_tol) = plain_f(&r, &kg);
-        let f_fast = DMatrix::from_row_slice(m, m, &ws.f_matrix);
+        let f_fast = DMatrix::from_column_slice(m, m, &ws.f_matrix);
         for j in 0..m {
             for c in 0..m {
                 let d = (f_fast[(j, c)] - f_plain[(j, c)]).abs();

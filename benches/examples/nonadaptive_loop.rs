@@ -1,6 +1,7 @@
 //! Non-adaptive steps in a loop, for profiling:
-//! `cargo run --release -p ladybug-benches --example nonadaptive_loop -- N STEPS`.
-use ladybug_benches::uniform_unit_square;
+//! `cargo run --release -p ladybug-benches --example nonadaptive_loop -- N STEPS`
+//! (`LADYBUG_SIMD=baseline|avx2|avx512` forces a SIMD level; unset: the best available).
+use ladybug_benches::{simd_level_from_env, uniform_unit_square};
 use ladybug_control::{GaussianMixture, Integrator, LadybugLaw, NonAdaptiveSimulation};
 use ladybug_geometry::ConvexPolygon;
 use ladybug_quadrature::Rule;
@@ -26,12 +27,13 @@ fn main() {
         false,
     )
     .expect("valid");
+    let level = simd_level_from_env();
     let t = std::time::Instant::now();
     for _ in 0..steps {
         sim.step().expect("step");
     }
     println!(
-        "n = {n}: {:.2} us per robot-step",
+        "n = {n}: {:.2} us per robot-step (simd {level})",
         t.elapsed().as_secs_f64() / (steps * n) as f64 * 1e6
     );
     // A hash of the final state's bits: equal across builds (e.g. with and without

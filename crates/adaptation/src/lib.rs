@@ -39,6 +39,7 @@
 //! | `V` (eq. 27), `mineig Λ_i` (eq. 34) | [`AdaptiveMetrics`] |
 
 mod gains;
+mod learner;
 mod network;
 mod robot;
 

@@ -3,9 +3,11 @@
 //! for consensus) — nothing else reaches it.
 
 use crate::AdaptationGains;
+use crate::learner::{LearnerScratch, learner_products};
 use ladybug_control::{BasisNetwork, GainMatrix, effective_exploration_gain};
 use ladybug_geometry::{ConvexPolygon, Point, PolygonView, Vector};
-use ladybug_quadrature::{BATCH, QuadratureError, Rule, batch_dot, integrate_batched};
+use ladybug_quadrature::simd::{self, Simd, WithSimd};
+use ladybug_quadrature::{BATCH, QuadratureError, Rule, batch_dot, integrate_batched_at};
 
 /// Robot i's learner state as slices of the flat state: `â_i` (m), `Λ_i` (symmetric,
 /// its upper triangle packed: [`packed_len`] numbers, see [`packed_index`]) and `λ_i` (m)
@@ -108,7 +110,7 @@ pub struct RobotWorkspace {
     pub a_rate: Vec<f64>,
     basis_rows: Vec<[f64; BATCH]>,
     acc: Vec<f64>,
-    /// `F_i` (m × m, row-major) of the last call (eq. 21).
+    /// `F_i` (m × m, column-major: `f_matrix[c m + j] = F_jc`) of the last call (eq. 21).
     pub f_matrix: Vec<f64>,
     /// `F_i â_i` of the last call (what the semi-implicit step needs; m values).
     pub f_times_a: Vec<f64>,
@@ -116,6 +118,9 @@ pub struct RobotWorkspace {
     pub consensus: Vec<f64>,
     /// `â̇_pre` of the last call (eq. 22, with the consensus term).
     pub a_pre_rate: Vec<f64>,
+    /// `Λ_i â_i`.
+    lambda_a: Vec<f64>,
+    learner: LearnerScratch,
 }
 
 /// Robot i's estimated quantities and control.
@@ -186,7 +191,8 @@ pub fn compact_len(m: usize) -> usize {
     3 + 2 * m
 }
 
-/// What [`robot_rates`] computes, without writing the `m²` entries of `Λ̇_i = w K_i K_iᵀ`
+/// What [`robot_rates`] computes (dispatched once per robot to the active SIMD level,
+/// [`ladybug_quadrature::simd`]), without writing the `m²` entries of `Λ̇_i = w K_i K_iᵀ`
 /// (a rank-one matrix): afterwards `ws` holds `â̇_i` ([`RobotWorkspace::a_rate`]),
 /// `K_i = K(p_i)` ([`RobotWorkspace::basis_at_position`]) and `w K_i`
 /// ([`RobotWorkspace::weighted_basis`]), from which `Λ̇_i[j][c] = (w K_i)[j] K_i[c]` and
@@ -198,6 +204,30 @@ pub fn compact_len(m: usize) -> usize {
 /// # Panics
 /// If the slices do not match the basis size m.
 pub fn robot_terms(
+    ctx: &AdaptiveContext<'_>,
+    input: &AdaptiveRobotInput<'_>,
+    ws: &mut RobotWorkspace,
+) -> Result<RobotEstimates, QuadratureError> {
+    struct Op<'a, 'b, 'c> {
+        ctx: &'a AdaptiveContext<'b>,
+        input: &'a AdaptiveRobotInput<'c>,
+        ws: &'a mut RobotWorkspace,
+    }
+    impl WithSimd for Op<'_, '_, '_> {
+        type Output = Result<RobotEstimates, QuadratureError>;
+        #[inline(always)]
+        fn with_simd<S: Simd>(self, simd: S) -> Self::Output {
+            robot_terms_at(simd, self.ctx, self.input, self.ws)
+        }
+    }
+    simd::dispatch(Op { ctx, input, ws })
+}
+
+/// [`robot_terms`] at the caller's SIMD level (`simd` is its token): the whole robot, the
+/// cell integrals with the basis evaluations and the law, in one dispatch.
+#[inline(always)]
+fn robot_terms_at<S: Simd>(
+    simd: S,
     ctx: &AdaptiveContext<'_>,
     input: &AdaptiveRobotInput<'_>,
     ws: &mut RobotWorkspace,
@@ -216,27 +246,34 @@ pub fn robot_terms(
     ws.acc.resize(3 + 2 * m, 0.0);
     let (rows, acc) = (&mut ws.basis_rows, &mut ws.acc);
     let basis = ctx.basis;
-    integrate_batched(input.cell, ctx.rule, acc, |b, o: &mut [f64]| {
-        basis.fill_batch(b, rows);
-        let mut phi_hat = [0.0; BATCH];
-        for (row, &a) in rows.iter().zip(l.a_hat) {
-            for (ph, r) in phi_hat.iter_mut().zip(row) {
-                *ph += a * r;
+    integrate_batched_at(
+        simd,
+        input.cell,
+        ctx.rule,
+        acc,
+        #[inline(always)]
+        |b, o: &mut [f64]| {
+            basis.fill_batch(b, rows);
+            let mut phi_hat = [0.0; BATCH];
+            for (row, &a) in rows.iter().zip(l.a_hat) {
+                for (ph, r) in phi_hat.iter_mut().zip(row) {
+                    *ph += a * r;
+                }
             }
-        }
-        let (mut wdx, mut wdy) = ([0.0; BATCH], [0.0; BATCH]);
-        for k in 0..BATCH {
-            wdx[k] = b.w[k] * (b.x[k] - p.x);
-            wdy[k] = b.w[k] * (b.y[k] - p.y);
-        }
-        o[0] += batch_dot(&b.w, &phi_hat);
-        o[1] += batch_dot(&wdx, &phi_hat);
-        o[2] += batch_dot(&wdy, &phi_hat);
-        for (row, pair) in rows.iter().zip(o[3..].chunks_exact_mut(2)) {
-            pair[0] += batch_dot(row, &wdx);
-            pair[1] += batch_dot(row, &wdy);
-        }
-    })?;
+            let (mut wdx, mut wdy) = ([0.0; BATCH], [0.0; BATCH]);
+            for k in 0..BATCH {
+                wdx[k] = b.w[k] * (b.x[k] - p.x);
+                wdy[k] = b.w[k] * (b.y[k] - p.y);
+            }
+            o[0] += batch_dot(&b.w, &phi_hat);
+            o[1] += batch_dot(&wdx, &phi_hat);
+            o[2] += batch_dot(&wdy, &phi_hat);
+            for (row, pair) in rows.iter().zip(o[3..].chunks_exact_mut(2)) {
+                pair[0] += batch_dot(row, &wdx);
+                pair[1] += batch_dot(row, &wdy);
+            }
+        },
+    )?;
     let mass_hat = acc[0];
     if !(mass_hat.is_finite() && mass_hat > 0.0) {
         return Err(QuadratureError::NonPositiveMass { mass: mass_hat });
@@ -249,16 +286,19 @@ pub fn robot_terms(
     let f_eff = effective_exploration_gain(ctx.region, p, error_hat, gain, ctx.dt);
     let kg = GainMatrix { k: ctx.k, f: f_eff };
     let u = kg.apply(error_hat);
-    // F = A K Aᵀ / M̂: row j of A K / M̂ is (A_j0, A_j1) K / M̂.
+    // F = A K Aᵀ / M̂ (row j of A K / M̂ is (A_j0, A_j1) K / M̂), F â and Λ â.
     ws.f_matrix.resize(m * m, 0.0);
+    ws.f_times_a.resize(m, 0.0);
+    ws.lambda_a.resize(m, 0.0);
     let inv_mass = 1.0 / mass_hat;
-    for j in 0..m {
-        let (a0, a1) = (acc[3 + 2 * j] * inv_mass, acc[4 + 2 * j] * inv_mass);
-        let b = Vector::new(a0 * kg.k + a1 * kg.f, -a0 * kg.f + a1 * kg.k);
-        for c in 0..m {
-            ws.f_matrix[j * m + c] = b.x * acc[3 + 2 * c] + b.y * acc[4 + 2 * c];
-        }
-    }
+    let (a, f, fa, la, sc) = (
+        &acc[3..],
+        &mut ws.f_matrix,
+        &mut ws.f_times_a,
+        &mut ws.lambda_a,
+        &mut ws.learner,
+    );
+    learner_products(m, a, inv_mass, kg, l.a_hat, l.big_lambda, sc, f, fa, la);
     // Consensus Σ_j l_ij (â_i − â_j).
     ws.consensus.clear();
     ws.consensus.resize(m, 0.0);
@@ -269,15 +309,8 @@ pub fn robot_terms(
     }
     let g = ctx.gains;
     ws.a_pre_rate.resize(m, 0.0);
-    ws.f_times_a.resize(m, 0.0);
     for j in 0..m {
-        let mut fa = 0.0;
-        let mut la = 0.0;
-        for c in 0..m {
-            fa += ws.f_matrix[j * m + c] * l.a_hat[c];
-            la += l.lambda(j, c) * l.a_hat[c];
-        }
-        ws.f_times_a[j] = fa;
+        let (fa, la) = (ws.f_times_a[j], ws.lambda_a[j]);
         ws.a_pre_rate[j] =
             -fa - g.gamma() * (la - l.small_lambda[j]) - g.consensus() * ws.consensus[j];
     }

@@ -22,7 +22,9 @@ pub struct CellCoverage {
 }
 
 /// Robot i's coverage quantities from its own cell and position only (the density
-/// evaluated a batch of quadrature points at a time, [`SensoryFunction::values`]).
+/// evaluated a chunk of batches of quadrature points at a time,
+/// [`SensoryFunction::values_chunk`]; the reduction dispatched once per cell, the density
+/// once per chunk, to the active SIMD level).
 ///
 /// # Errors
 /// [`QuadratureError`] when the integrals fail (e.g. zero mass).
@@ -32,7 +34,7 @@ pub fn cell_coverage(
     phi: &dyn SensoryFunction,
     rule: &Rule,
 ) -> Result<CellCoverage, QuadratureError> {
-    let m = coverage_moments_batched(cell, position, rule, |b, out| phi.values(b, out))?;
+    let m = coverage_moments_batched(cell, position, rule, |b, out| phi.values_chunk(b, out))?;
     Ok(CellCoverage {
         mass: m.mass,
         moment: m.moment,

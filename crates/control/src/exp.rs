@@ -1,8 +1,9 @@
 //! The exponential every density of this crate uses: branch-free, so that a loop over a
 //! batch of arguments compiles to SIMD code (two lanes with the baseline x86-64 SSE2
-//! target, more with `-C target-cpu=native`), and built from IEEE-754 additions and
-//! multiplications only, so that its results are the same bits on every machine and
-//! every build (libm's `exp` is neither: glibc picks an FMA or a non-FMA variant at run
+//! target; 4 with AVX2 and 8 with AVX-512 in the kernels dispatched at run time,
+//! [`ladybug_quadrature::simd`]), and built from IEEE-754 additions and multiplications
+//! only, so that its results are the same bits on every machine, every build and every
+//! SIMD level (libm's `exp` is neither: glibc picks an FMA or a non-FMA variant at run
 //! time, and the call cannot be vectorised).
 //!
 //! `exp(x) = 2ⁿ exp(r)` with `n = round(x / ln 2)` and `r = x − n ln 2` (Cody–Waite: `ln 2`
@@ -20,7 +21,11 @@
 //!
 //! Explicit `mul_add` is deliberately not used: the baseline target has no FMA
 //! instruction, so `f64::mul_add` would be a call into libm's software `fma` (tens of
-//! nanoseconds) on every build that does not opt into `target-cpu`.
+//! nanoseconds) there, and a polynomial fused at one level only would round differently
+//! from the others; Rust never fuses `a * b + c` by itself, even where the dispatched
+//! level has FMA.
+
+use ladybug_quadrature::simd::{self, Simd, WithSimd};
 
 /// `1.5 · 2⁵²`: adding it rounds a value below `2⁵¹` in magnitude to an integer, which
 /// then sits in the low mantissa bits.
@@ -90,9 +95,25 @@ pub fn exp(x: f64) -> f64 {
     p * pow2(n1) * pow2(n2)
 }
 
-/// `v[k] ← exp(v[k])` for every element (see [`exp`]); the loop is vectorised.
-#[inline]
+/// `v[k] ← exp(v[k])` for every element (see [`exp`]), at the active SIMD level
+/// ([`ladybug_quadrature::simd::dispatch`], once per call): the loop runs 2 lanes wide
+/// with the baseline SSE2, 4 with AVX2, 8 with AVX-512, the same bits at every level.
 pub fn exp_in_place(v: &mut [f64]) {
+    struct Op<'a>(&'a mut [f64]);
+    impl WithSimd for Op<'_> {
+        type Output = ();
+        #[inline(always)]
+        fn with_simd<S: Simd>(self, _: S) {
+            exp_lanes(self.0);
+        }
+    }
+    simd::dispatch(Op(v));
+}
+
+/// `v[k] ← exp(v[k])` at the caller's SIMD level: inlined into a kernel that
+/// [`ladybug_quadrature::simd::dispatch`] runs, the loop is vectorised at that level.
+#[inline(always)]
+pub(crate) fn exp_lanes(v: &mut [f64]) {
     for x in v {
         *x = exp(*x);
     }

@@ -44,7 +44,7 @@ mod network;
 pub use coverage::{CellCoverage, cell_coverage, coverage_cost, network_coverage};
 pub use density::{
     BasisDensity, BasisNetwork, CUTOFF_SIGMAS, Gaussian, GaussianMixture, SensoryFunction,
-    values_per_point,
+    values_chunk_per_point, values_per_point,
 };
 pub use error::ControlError;
 /// Parameter validation shared by the crates above (a named [`ControlError`] otherwise).

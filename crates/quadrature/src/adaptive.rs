@@ -20,7 +20,8 @@ pub(crate) trait TriangleEvaluator {
 }
 
 /// See [`crate::Rule::Adaptive`]. Allocates its working lists once per call (not per
-/// point).
+/// point). Inlined, so that the batched route runs at its caller's SIMD level.
+#[inline(always)]
 pub(crate) fn integrate<E: TriangleEvaluator>(
     cell: PolygonView<'_>,
     tolerance: f64,

@@ -1,7 +1,9 @@
 //! The coverage quantities of one cell (paper eq. 1–4), from one pass of density evaluations.
 
+use crate::simd::{self, Simd, WithSimd};
 use crate::{
-    BATCH, PointBatch, QuadratureError, Report, Rule, batch_dot, integrate, integrate_batched,
+    BATCH, CHUNK, PointBatch, QuadratureError, Report, Rule, batch_dot, integrate,
+    integrate_chunked_at,
 };
 use ladybug_geometry::{Point, PolygonView, Vector};
 
@@ -69,6 +71,7 @@ where
     finish(p, acc, report)
 }
 
+#[inline(always)]
 fn finish(p: Point, acc: [f64; 4], report: Report) -> Result<CoverageMoments, QuadratureError> {
     let mass = acc[0];
     if !(mass.is_finite() && mass > 0.0) {
@@ -84,10 +87,14 @@ fn finish(p: Point, acc: [f64; 4], report: Report) -> Result<CoverageMoments, Qu
     })
 }
 
-/// [`coverage_moments`] with the density evaluated a batch at a time:
-/// `phi(batch, out)` writes `φ(q_k)` into `out[k]` for every lane (padding included; the
-/// padding has weight 0). Each batch's four sums are [`batch_dot`]s, so the result
-/// differs from [`coverage_moments`] by rounding only (same points and weights).
+/// [`coverage_moments`] with the density evaluated a chunk of batches at a time:
+/// `phi(batches, out)` writes `φ` at every lane of `batches[b]` into `out[b]` (padding
+/// included; the padding has weight 0), for up to [`CHUNK`] batches per call
+/// ([`crate::integrate_chunked`]). Each batch's four sums are [`batch_dot`]s, added batch by
+/// batch in order, so the result differs from [`coverage_moments`] by rounding only (same
+/// points and weights), and does not depend on how the batches were chunked. Dispatched
+/// once ([`simd::dispatch`]): the reduction runs at the active SIMD level; a `phi` that
+/// is a dynamic call dispatches by itself, once per chunk.
 ///
 /// # Errors
 /// As [`coverage_moments`].
@@ -95,10 +102,14 @@ fn finish(p: Point, acc: [f64; 4], report: Report) -> Result<CoverageMoments, Qu
 /// # Example
 /// ```
 /// use ladybug_geometry::{ConvexPolygon, Point};
-/// use ladybug_quadrature::{PointBatch, Rule, coverage_moments_batched};
+/// use ladybug_quadrature::{BATCH, PointBatch, Rule, coverage_moments_batched};
 /// let cell = ConvexPolygon::rectangle(0.0, 0.0, 2.0, 1.0).unwrap();
 /// let m = coverage_moments_batched(cell.view(), Point::new(0.0, 0.0), &Rule::default(),
-///     |b: &PointBatch, out: &mut [f64; 16]| out.copy_from_slice(&b.x)).unwrap();
+///     |bs: &[PointBatch], out: &mut [[f64; BATCH]]| {
+///         for (b, o) in bs.iter().zip(out) {
+///             o.copy_from_slice(&b.x);
+///         }
+///     }).unwrap();
 /// // ∫ x over [0,2]×[0,1] = 2, ∫ x² = 8/3
 /// assert!((m.mass - 2.0).abs() < 1e-14 && (m.centroid.x - 4.0 / 3.0).abs() < 1e-14);
 /// ```
@@ -106,27 +117,70 @@ pub fn coverage_moments_batched<F>(
     cell: PolygonView<'_>,
     p: Point,
     rule: &Rule,
+    phi: F,
+) -> Result<CoverageMoments, QuadratureError>
+where
+    F: FnMut(&[PointBatch], &mut [[f64; BATCH]]),
+{
+    struct Op<'a, 'c, F> {
+        cell: PolygonView<'c>,
+        p: Point,
+        rule: &'a Rule,
+        phi: F,
+    }
+    impl<F: FnMut(&[PointBatch], &mut [[f64; BATCH]])> WithSimd for Op<'_, '_, F> {
+        type Output = Result<CoverageMoments, QuadratureError>;
+        #[inline(always)]
+        fn with_simd<S: Simd>(self, simd: S) -> Self::Output {
+            coverage_moments_batched_at(simd, self.cell, self.p, self.rule, self.phi)
+        }
+    }
+    simd::dispatch(Op { cell, p, rule, phi })
+}
+
+/// [`coverage_moments_batched`] for a caller that has already dispatched
+/// ([`simd::dispatch`]; `simd` is its token): inlined, `phi` included, so the whole cell
+/// runs at the caller's level. Same bits as [`coverage_moments_batched`].
+///
+/// # Errors
+/// As [`coverage_moments`].
+#[inline(always)]
+pub fn coverage_moments_batched_at<S: Simd, F>(
+    simd: S,
+    cell: PolygonView<'_>,
+    p: Point,
+    rule: &Rule,
     mut phi: F,
 ) -> Result<CoverageMoments, QuadratureError>
 where
-    F: FnMut(&PointBatch, &mut [f64; BATCH]),
+    F: FnMut(&[PointBatch], &mut [[f64; BATCH]]),
 {
     let mut acc = [0.0; 4];
-    let report = integrate_batched(cell, rule, &mut acc, |b, out: &mut [f64]| {
-        let mut f = [0.0; BATCH];
-        phi(b, &mut f);
-        let (mut wf, mut dx, mut dy, mut half_d2) =
-            ([0.0; BATCH], [0.0; BATCH], [0.0; BATCH], [0.0; BATCH]);
-        for k in 0..BATCH {
-            wf[k] = b.w[k] * f[k];
-            dx[k] = b.x[k] - p.x;
-            dy[k] = b.y[k] - p.y;
-            half_d2[k] = 0.5 * (dx[k] * dx[k] + dy[k] * dy[k]);
-        }
-        out[0] += batch_dot(&wf, &[1.0; BATCH]);
-        out[1] += batch_dot(&wf, &dx);
-        out[2] += batch_dot(&wf, &dy);
-        out[3] += batch_dot(&wf, &half_d2);
-    })?;
+    let mut values = [[0.0; BATCH]; CHUNK];
+    let report = integrate_chunked_at(
+        simd,
+        cell,
+        rule,
+        &mut acc,
+        #[inline(always)]
+        |batches, out: &mut [f64]| {
+            let values = &mut values[..batches.len()];
+            phi(batches, values);
+            for (b, f) in batches.iter().zip(values.iter()) {
+                let (mut wf, mut dx, mut dy, mut half_d2) =
+                    ([0.0; BATCH], [0.0; BATCH], [0.0; BATCH], [0.0; BATCH]);
+                for k in 0..BATCH {
+                    wf[k] = b.w[k] * f[k];
+                    dx[k] = b.x[k] - p.x;
+                    dy[k] = b.y[k] - p.y;
+                    half_d2[k] = 0.5 * (dx[k] * dx[k] + dy[k] * dy[k]);
+                }
+                out[0] += batch_dot(&wf, &[1.0; BATCH]);
+                out[1] += batch_dot(&wf, &dx);
+                out[2] += batch_dot(&wf, &dy);
+                out[3] += batch_dot(&wf, &half_d2);
+            }
+        },
+    )?;
     finish(p, acc, report)
 }

@@ -44,15 +44,20 @@
 //! | "a 7×7 grid" (sec. III-B) | [`Rule::PaperGrid`] |
 
 mod adaptive;
+mod batched;
 mod coverage;
 mod error;
 pub mod exact;
 mod rules;
+pub mod simd;
 pub mod triangle_tables;
 
-pub use coverage::{CoverageMoments, coverage_moments, coverage_moments_batched};
-pub use error::QuadratureError;
-pub use rules::{
-    ADAPTIVE_DEGREES, BATCH, MAX_DEGREE, PointBatch, Report, Rule, batch_dot, integrate,
-    integrate_batched,
+pub use batched::{
+    BATCH, CHUNK, PointBatch, batch_dot, integrate_batched, integrate_batched_at,
+    integrate_chunked, integrate_chunked_at,
 };
+pub use coverage::{
+    CoverageMoments, coverage_moments, coverage_moments_batched, coverage_moments_batched_at,
+};
+pub use error::QuadratureError;
+pub use rules::{ADAPTIVE_DEGREES, MAX_DEGREE, Report, Rule, integrate};

@@ -108,7 +108,7 @@ pub struct Report {
 /// integrand is called once per quadrature point as `f(q, w, out)` and must *add*
 /// `w · f(q)` to `out`: one evaluation of the density serves every component (mass,
 /// moments, cost, basis-function moments), and nothing is allocated per point.
-/// [`integrate_batched`] is the same with the points handed over 16 at a time.
+/// [`crate::integrate_batched`] is the same with the points handed over 16 at a time.
 ///
 /// # Errors
 /// [`QuadratureError::UnknownDegree`], [`QuadratureError::InvalidTolerance`],
@@ -141,111 +141,9 @@ where
     run(cell, rule, out, &mut eval)
 }
 
-/// Most quadrature points in one [`PointBatch`].
-pub const BATCH: usize = 16;
-
-/// Up to [`BATCH`] quadrature points of one cell in structure-of-arrays form, for
-/// integrands that evaluate many points at once (vectorised exponentials).
-///
-/// Lanes `len..BATCH` are padding: a point of the cell with weight exactly 0, so an
-/// integrand may compute all [`BATCH`] lanes unconditionally (its values there are finite
-/// and contribute `0 · f = 0`).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PointBatch {
-    /// Number of real points.
-    pub len: usize,
-    /// x coordinates.
-    pub x: [f64; BATCH],
-    /// y coordinates.
-    pub y: [f64; BATCH],
-    /// Weights (area × rule weight; 0 in the padding).
-    pub w: [f64; BATCH],
-    /// The cell's bounding box `(lower left, upper right)`: every point lies in it, so a
-    /// density may skip terms that are negligible on the whole box.
-    pub bounds: (Point, Point),
-}
-
-impl PointBatch {
-    fn empty(bounds: (Point, Point)) -> Self {
-        Self {
-            len: 0,
-            x: [0.0; BATCH],
-            y: [0.0; BATCH],
-            w: [0.0; BATCH],
-            bounds,
-        }
-    }
-
-    /// Fill lanes `len..` with the padding point `at`, weight 0.
-    fn pad(&mut self, at: Point) {
-        for k in self.len..BATCH {
-            self.x[k] = at.x;
-            self.y[k] = at.y;
-            self.w[k] = 0.0;
-        }
-    }
-
-    /// Point k.
-    #[inline]
-    pub fn point(&self, k: usize) -> Point {
-        Point::new(self.x[k], self.y[k])
-    }
-}
-
-/// `Σ_k a[k] b[k]` over a batch, in a fixed order (four interleaved partial sums, then
-/// `(s0 + s1) + (s2 + s3)`), which the compiler vectorises; the same bits on every call.
-#[inline]
-pub fn batch_dot(a: &[f64; BATCH], b: &[f64; BATCH]) -> f64 {
-    let mut s = [0.0; 4];
-    for (ca, cb) in a.chunks_exact(4).zip(b.chunks_exact(4)) {
-        for l in 0..4 {
-            s[l] += ca[l] * cb[l];
-        }
-    }
-    (s[0] + s[1]) + (s[2] + s[3])
-}
-
-/// Integrate over a convex cell with the points handed to the integrand in batches:
-/// `f(batch, out)` must add `Σ_k batch.w[k] f(q_k)` to `out`. Same rules, points, weights
-/// and errors as [`integrate`]; per batch the points are in the same order as there.
-///
-/// For [`Rule::Adaptive`] the `∫|f|` of the relative tolerance is accumulated per batch
-/// (`Σ |Σ_batch w f|`, a lower bound of `∫|f|`), so the tolerance is, if anything,
-/// stricter than with [`integrate`]; components that do not change sign are unaffected.
-///
-/// # Errors
-/// As [`integrate`].
-///
-/// # Example
-/// ```
-/// use ladybug_geometry::ConvexPolygon;
-/// use ladybug_quadrature::{PointBatch, Rule, integrate_batched};
-/// let q = ConvexPolygon::unit_square();
-/// let mut out = [0.0; 2];
-/// integrate_batched(q.view(), &Rule::default(), &mut out, |b: &PointBatch, acc: &mut [f64]| {
-///     for k in 0..b.len {
-///         acc[0] += b.w[k];
-///         acc[1] += b.w[k] * b.x[k] * b.x[k];
-///     }
-/// }).unwrap();
-/// assert!((out[0] - 1.0).abs() < 1e-15 && (out[1] - 1.0 / 3.0).abs() < 1e-15);
-/// ```
-pub fn integrate_batched<F>(
-    cell: PolygonView<'_>,
-    rule: &Rule,
-    out: &mut [f64],
-    f: F,
-) -> Result<Report, QuadratureError>
-where
-    F: FnMut(&PointBatch, &mut [f64]),
-{
-    let mut eval = Batched { f, scratch: None };
-    run(cell, rule, out, &mut eval)
-}
-
 /// What the rules need from an integrand: one tabulated triangle, and the points of the
 /// paper's grid.
-trait Integrand: TriangleEvaluator {
+pub(crate) trait Integrand: TriangleEvaluator {
     /// Add the integral of one triangle by `t` to `out`.
     fn triangle(
         &mut self,
@@ -269,9 +167,19 @@ trait Integrand: TriangleEvaluator {
     );
     /// The cell's bounding box, for the adaptive route's triangles.
     fn set_bounds(&mut self, bounds: (Point, Point));
+    /// Hand over whatever is still buffered (the chunked batched route); `run` calls it
+    /// once the rule's points are all out.
+    #[inline(always)]
+    fn finish(&mut self, out: &mut [f64]) {
+        let _ = out;
+    }
 }
 
-fn run<I: Integrand>(
+// Everything the batched route reaches from `run` is `#[inline(always)]`, so that
+// `integrate_batched_at` compiles the whole integration at the caller's SIMD level (a
+// function left out of line would run at the baseline: the same bits, slower).
+#[inline(always)]
+pub(crate) fn run<I: Integrand>(
     cell: PolygonView<'_>,
     rule: &Rule,
     out: &mut [f64],
@@ -298,12 +206,14 @@ fn run<I: Integrand>(
         }
         Rule::PaperGrid => paper_grid(cell, bounds, out, f),
     };
+    f.finish(out);
     if let Some((component, &value)) = out.iter().enumerate().find(|(_, v)| !v.is_finite()) {
         return Err(QuadratureError::NonFinite { component, value });
     }
     Ok(report)
 }
 
+#[inline(always)]
 fn bounding_box(v: &[Point]) -> (Point, Point) {
     let (mut lo, mut hi) = (v[0], v[0]);
     for p in v {
@@ -315,8 +225,8 @@ fn bounding_box(v: &[Point]) -> (Point, Point) {
 
 /// Point k of rule `t` on triangle `(a, b, c)`: `q = a + ξ (b − a) + η (c − a)`, weight
 /// `area × w_k` (zero for a degenerate triangle).
-#[inline]
-fn mapped(a: Point, e1: Vector, e2: Vector, xi: f64, eta: f64) -> Point {
+#[inline(always)]
+pub(crate) fn mapped(a: Point, e1: Vector, e2: Vector, xi: f64, eta: f64) -> Point {
     a + e1 * xi + e2 * eta
 }
 
@@ -371,147 +281,7 @@ impl<F: FnMut(Point, f64, &mut [f64])> Integrand for PerPoint<F> {
     fn set_bounds(&mut self, _: (Point, Point)) {}
 }
 
-/// A batched integrand.
-struct Batched<F> {
-    f: F,
-    scratch: Option<(Vec<f64>, (Point, Point))>,
-}
-
-/// The points of `t` on triangle `tri`, [`BATCH`] at a time, each batch handed to `each`.
-#[inline]
-fn triangle_batches(
-    t: &TriangleRule,
-    tri: [Point; 3],
-    bounds: (Point, Point),
-    mut each: impl FnMut(&PointBatch),
-) {
-    let (a, e1, e2) = (tri[0], tri[1] - tri[0], tri[2] - tri[0]);
-    let area = 0.5 * (e1.x * e2.y - e1.y * e2.x);
-    let mut batch = PointBatch::empty(bounds);
-    for (pts, ws) in t.points.chunks(BATCH).zip(t.weights.chunks(BATCH)) {
-        batch.len = pts.len();
-        for (k, (&[xi, eta], &w)) in pts.iter().zip(ws).enumerate() {
-            let q = mapped(a, e1, e2, xi, eta);
-            batch.x[k] = q.x;
-            batch.y[k] = q.y;
-            batch.w[k] = area * w;
-        }
-        batch.pad(a);
-        each(&batch);
-    }
-}
-
-impl<F: FnMut(&PointBatch, &mut [f64])> Batched<F> {
-    /// Call `f` on the points of `t` on `tri`, [`BATCH`] at a time.
-    #[inline]
-    fn batches(
-        f: &mut F,
-        t: &TriangleRule,
-        tri: [Point; 3],
-        bounds: (Point, Point),
-        out: &mut [f64],
-    ) {
-        triangle_batches(t, tri, bounds, |batch| f(batch, out));
-    }
-}
-
-impl<F: FnMut(&PointBatch, &mut [f64])> TriangleEvaluator for Batched<F> {
-    fn with_abs(&mut self, t: &TriangleRule, tri: [Point; 3], acc: &mut [f64], abs: &mut [f64]) {
-        let (scratch, bounds) = self
-            .scratch
-            .get_or_insert_with(|| (Vec::new(), (tri[0], tri[0])));
-        // (`set_bounds` may have created the scratch before its size was known.)
-        scratch.resize(acc.len(), 0.0);
-        let bounds = *bounds;
-        let f = &mut self.f;
-        triangle_batches(t, tri, bounds, |batch| {
-            scratch.fill(0.0);
-            f(batch, scratch);
-            for ((s, a), m) in scratch.iter().zip(acc.iter_mut()).zip(abs.iter_mut()) {
-                *a += s;
-                *m += s.abs();
-            }
-        });
-    }
-
-    fn plain(&mut self, t: &TriangleRule, tri: [Point; 3], acc: &mut [f64]) {
-        let bounds = self.scratch.as_ref().map_or((tri[0], tri[0]), |s| s.1);
-        Self::batches(&mut self.f, t, tri, bounds, acc);
-    }
-}
-
-impl<F: FnMut(&PointBatch, &mut [f64])> Integrand for Batched<F> {
-    #[inline]
-    fn triangle(
-        &mut self,
-        t: &TriangleRule,
-        tri: [Point; 3],
-        bounds: (Point, Point),
-        out: &mut [f64],
-    ) {
-        Self::batches(&mut self.f, t, tri, bounds, out);
-    }
-
-    /// The fan's points in the same order as triangle by triangle, but batches run on
-    /// across triangles, so that rules with fewer than 16 points per triangle do not
-    /// leave lanes idle (degree 4: 6 points, 10 lanes of padding per triangle otherwise).
-    fn fan(&mut self, t: &TriangleRule, v: &[Point], bounds: (Point, Point), out: &mut [f64]) {
-        let mut batch = PointBatch::empty(bounds);
-        for k in 1..v.len() - 1 {
-            let (a, e1, e2) = (v[0], v[k] - v[0], v[k + 1] - v[0]);
-            let area = 0.5 * (e1.x * e2.y - e1.y * e2.x);
-            for (&[xi, eta], &w) in t.points.iter().zip(t.weights) {
-                let q = mapped(a, e1, e2, xi, eta);
-                let l = batch.len;
-                batch.x[l] = q.x;
-                batch.y[l] = q.y;
-                batch.w[l] = area * w;
-                batch.len += 1;
-                if batch.len == BATCH {
-                    (self.f)(&batch, out);
-                    batch.len = 0;
-                }
-            }
-        }
-        if batch.len > 0 {
-            batch.pad(v[0]);
-            (self.f)(&batch, out);
-        }
-    }
-
-    fn points(
-        &mut self,
-        pts: &mut dyn Iterator<Item = (Point, f64)>,
-        bounds: (Point, Point),
-        out: &mut [f64],
-    ) {
-        let mut batch = PointBatch::empty(bounds);
-        let mut pad = None;
-        for (q, w) in pts {
-            pad.get_or_insert(q);
-            batch.x[batch.len] = q.x;
-            batch.y[batch.len] = q.y;
-            batch.w[batch.len] = w;
-            batch.len += 1;
-            if batch.len == BATCH {
-                (self.f)(&batch, out);
-                batch.len = 0;
-            }
-        }
-        if batch.len > 0 {
-            batch.pad(pad.expect("a point was pushed"));
-            (self.f)(&batch, out);
-        }
-    }
-
-    fn set_bounds(&mut self, bounds: (Point, Point)) {
-        match &mut self.scratch {
-            Some(s) => s.1 = bounds,
-            None => self.scratch = Some((Vec::new(), bounds)),
-        }
-    }
-}
-
+#[inline(always)]
 fn paper_grid<I: Integrand>(
     cell: PolygonView<'_>,
     (lo, hi): (Point, Point),

@@ -246,6 +246,12 @@ impl SensoryFunction for Density {
             Density::Basis(d) => d.values(batch, out),
         }
     }
+    fn values_chunk(&self, batches: &[PointBatch], out: &mut [[f64; BATCH]]) {
+        match self {
+            Density::Mixture(d) => d.values_chunk(batches, out),
+            Density::Basis(d) => d.values_chunk(batches, out),
+        }
+    }
     fn lower_bound_on(&self, q: &ConvexPolygon) -> (f64, Point) {
         match self {
             Density::Mixture(d) => d.lower_bound_on(q),

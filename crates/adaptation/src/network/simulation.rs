@@ -24,6 +24,8 @@ pub struct AdaptiveSimulation<S: SensoryFunction> {
     /// Compact rates ([`compact_len`] per robot) of the semi-implicit step.
     pub(super) compact: Vec<f64>,
     pub(super) truth_parameters: Vec<f64>,
+    /// `1/Γ_jj`, for the semi-implicit step.
+    pub(super) inv_gain: Vec<f64>,
     pub(super) time: f64,
     pub(super) dt: f64,
 }
@@ -103,8 +105,10 @@ impl<S: SensoryFunction> AdaptiveSimulation<S> {
         };
         let mut compact = vec![0.0; n * compact_len(m)];
         sys.evaluate(0.0, &state, &mut compact, true)?;
+        let inv_gain = sys.gains.gain().iter().map(|g| 1.0 / g).collect();
         Ok(Self {
             sys,
+            inv_gain,
             method,
             allow_unstable,
             stepper: Stepper::new(integrator),

@@ -5,6 +5,7 @@ use crate::ControlError;
 use crate::error::positive;
 use crate::exp::exp;
 use ladybug_geometry::{ConvexPolygon, Point};
+use ladybug_quadrature::simd::{self, Simd, WithSimd};
 use ladybug_quadrature::{BATCH, PointBatch};
 
 /// The basis-function vector `K(q)` of the matching condition `φ(q) = K(q)ᵀ a` (eq. 12):
@@ -214,10 +215,13 @@ impl BasisNetwork {
     /// `K(q)` at every lane of a batch: `out[j][k] = K_j(q_k)` (`out.len()` = m), lane by
     /// lane the same bits as [`BasisNetwork::fill`] except that Gaussians with an axis
     /// factor beyond the cut-off ([`CUTOFF_SIGMAS`]) of the batch's cell are set to 0.
-    /// Allocation-free; the exponentials are vectorised.
+    /// Allocation-free; the exponentials are vectorised, at the caller's SIMD level
+    /// (inlined: inside a kernel run by [`simd::dispatch`], e.g. an
+    /// [`ladybug_quadrature::integrate_batched`] integrand, at the dispatched level).
     ///
     /// # Panics
     /// If `out.len() != self.len()`.
+    #[inline(always)]
     pub fn fill_batch(&self, b: &PointBatch, out: &mut [[f64; BATCH]]) {
         assert_eq!(out.len(), self.len(), "basis vector length");
         let off = usize::from(self.constant);
@@ -229,7 +233,7 @@ impl BasisNetwork {
 
     /// Hand every Gaussian's row `G_j(q_k)` (k over the lanes) to `f(j, row)`, skipping
     /// (as zero rows) those beyond the cut-off, separably when that saves exponentials.
-    #[inline]
+    #[inline(always)]
     fn gaussian_rows(&self, b: &PointBatch, mut f: impl FnMut(usize, &[f64; BATCH])) {
         let axes = &self.axes;
         if !axes.usable() {
@@ -257,7 +261,7 @@ impl BasisNetwork {
 
     /// The separable branch of [`BasisNetwork::gaussian_rows`], with room for `N` factors
     /// per axis.
-    #[inline]
+    #[inline(always)]
     fn separable_rows<const N: usize>(
         &self,
         b: &PointBatch,
@@ -366,24 +370,19 @@ impl SensoryFunction for BasisDensity {
     }
 
     /// Lane by lane the same arithmetic as [`SensoryFunction::value`], up to the cut-off
-    /// ([`CUTOFF_SIGMAS`]).
-    fn values(&self, b: &PointBatch, out: &mut [f64; BATCH]) {
-        let off = usize::from(self.network.constant);
-        let c = if self.network.constant {
-            self.a[0]
-        } else {
-            0.0
-        };
-        let mut sum = [0.0; BATCH];
-        let a = &self.a[off..];
-        self.network.gaussian_rows(b, |j, row| {
-            for (s, r) in sum.iter_mut().zip(row) {
-                *s += a[j] * r;
+    /// ([`CUTOFF_SIGMAS`]); dispatched once per call to the active SIMD level ([`simd::dispatch`]).
+    fn values_chunk(&self, batches: &[PointBatch], out: &mut [[f64; BATCH]]) {
+        struct Op<'a>(&'a BasisDensity, &'a [PointBatch], &'a mut [[f64; BATCH]]);
+        impl WithSimd for Op<'_> {
+            type Output = ();
+            #[inline(always)]
+            fn with_simd<S: Simd>(self, simd: S) {
+                for (b, o) in self.1.iter().zip(self.2.iter_mut()) {
+                    self.0.values_at(simd, b, o);
+                }
             }
-        });
-        for (o, s) in out.iter_mut().zip(&sum) {
-            *o = c + s;
         }
+        simd::dispatch(Op(self, batches, out));
     }
 
     /// Rigorous: every term is non-negative, so `φ ≥ a_1` (constant) `+ max_j a_j min_Q G_j`.
@@ -402,5 +401,30 @@ impl SensoryFunction for BasisDensity {
             }
         }
         (c + best.0, best.1)
+    }
+}
+
+impl BasisDensity {
+    /// `φ` at every lane of one batch ([`SensoryFunction::values`]) for a caller that has
+    /// already dispatched (`simd` is its token): inlined, so it runs at the caller's level.
+    #[inline(always)]
+    pub fn values_at<S: Simd>(&self, simd: S, b: &PointBatch, out: &mut [f64; BATCH]) {
+        let _ = simd;
+        let off = usize::from(self.network.constant);
+        let c = if self.network.constant {
+            self.a[0]
+        } else {
+            0.0
+        };
+        let mut sum = [0.0; BATCH];
+        let a = &self.a[off..];
+        self.network.gaussian_rows(b, |j, row| {
+            for (s, r) in sum.iter_mut().zip(row) {
+                *s += a[j] * r;
+            }
+        });
+        for (o, s) in out.iter_mut().zip(&sum) {
+            *o = c + s;
+        }
     }
 }

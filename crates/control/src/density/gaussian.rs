@@ -3,8 +3,9 @@
 use super::{CUTOFF_SIGMAS, SensoryFunction, exponent_factor, normalisation};
 use crate::ControlError;
 use crate::error::{non_negative, positive};
-use crate::exp::{exp, exp_in_place};
+use crate::exp::{exp, exp_lanes};
 use ladybug_geometry::{ConvexPolygon, Point};
+use ladybug_quadrature::simd::{self, Simd, WithSimd};
 use ladybug_quadrature::{BATCH, PointBatch};
 
 /// One Gaussian term `w / (σ √(2π)) exp(−‖q − μ‖² / (2σ²))`, with the paper's (1-D)
@@ -30,14 +31,14 @@ impl Gaussian {
     }
 
     /// [`Gaussian::basis`] at every lane of a batch (the same bits lane by lane).
-    #[inline]
+    #[inline(always)]
     pub(super) fn basis_batch(&self, b: &PointBatch, out: &mut [f64; BATCH]) {
         let c = exponent_factor(self.sigma);
         for ((o, &x), &y) in out.iter_mut().zip(&b.x).zip(&b.y) {
             let (dx, dy) = (x - self.mean.x, y - self.mean.y);
             *o = (dx * dx + dy * dy) * c;
         }
-        exp_in_place(out);
+        exp_lanes(out);
         let n = normalisation(self.sigma);
         for o in out.iter_mut() {
             *o *= n;
@@ -45,7 +46,7 @@ impl Gaussian {
     }
 
     /// Whether the batch's bounding box is farther than the cut-off from the centre.
-    #[inline]
+    #[inline(always)]
     pub(super) fn far_from(&self, (lo, hi): (Point, Point)) -> bool {
         let dx = (lo.x - self.mean.x).max(self.mean.x - hi.x).max(0.0);
         let dy = (lo.y - self.mean.y).max(self.mean.y - hi.y).max(0.0);
@@ -144,8 +145,45 @@ impl SensoryFunction for GaussianMixture {
     }
 
     /// Lane by lane the same arithmetic as [`SensoryFunction::value`], except that
-    /// Gaussians beyond the cut-off ([`CUTOFF_SIGMAS`]) of the batch's cell are skipped.
-    fn values(&self, b: &PointBatch, out: &mut [f64; BATCH]) {
+    /// Gaussians beyond the cut-off ([`CUTOFF_SIGMAS`]) of the batch's cell are skipped;
+    /// dispatched once per call to the active SIMD level ([`simd::dispatch`]).
+    fn values_chunk(&self, batches: &[PointBatch], out: &mut [[f64; BATCH]]) {
+        struct Op<'a>(
+            &'a GaussianMixture,
+            &'a [PointBatch],
+            &'a mut [[f64; BATCH]],
+        );
+        impl WithSimd for Op<'_> {
+            type Output = ();
+            #[inline(always)]
+            fn with_simd<S: Simd>(self, simd: S) {
+                for (b, o) in self.1.iter().zip(self.2.iter_mut()) {
+                    self.0.values_at(simd, b, o);
+                }
+            }
+        }
+        simd::dispatch(Op(self, batches, out));
+    }
+
+    /// Rigorous: `φ ≥ c + max_j w_j min_Q G_j`, each minimum at a vertex.
+    fn lower_bound_on(&self, q: &ConvexPolygon) -> (f64, Point) {
+        let mut best = (0.0, q.centroid());
+        for g in &self.gaussians {
+            let (m, at) = g.min_on(q);
+            if g.weight * m > best.0 {
+                best = (g.weight * m, at);
+            }
+        }
+        (self.offset + best.0, best.1)
+    }
+}
+
+impl GaussianMixture {
+    /// `φ` at every lane of one batch ([`SensoryFunction::values`]) for a caller that has
+    /// already dispatched (`simd` is its token): inlined, so it runs at the caller's level.
+    #[inline(always)]
+    pub fn values_at<S: Simd>(&self, simd: S, b: &PointBatch, out: &mut [f64; BATCH]) {
+        let _ = simd;
         // Skip far terms only if something positive is left (a zero-weight Gaussian near
         // the cell does not count).
         let cut = self.offset > 0.0
@@ -167,17 +205,5 @@ impl SensoryFunction for GaussianMixture {
         for (o, s) in out.iter_mut().zip(&sum) {
             *o = self.offset + s;
         }
-    }
-
-    /// Rigorous: `φ ≥ c + max_j w_j min_Q G_j`, each minimum at a vertex.
-    fn lower_bound_on(&self, q: &ConvexPolygon) -> (f64, Point) {
-        let mut best = (0.0, q.centroid());
-        for g in &self.gaussians {
-            let (m, at) = g.min_on(q);
-            if g.weight * m > best.0 {
-                best = (g.weight * m, at);
-            }
-        }
-        (self.offset + best.0, best.1)
     }
 }

@@ -4,7 +4,7 @@
 //! - [`basis`]: the basis network `K(q)` and `φ = K(q)ᵀ a` (eq. 12, 35).
 
 use crate::ControlError;
-use crate::exp::exp_in_place;
+use crate::exp::exp_lanes;
 use ladybug_geometry::{ConvexPolygon, Point};
 use ladybug_quadrature::{BATCH, PointBatch};
 use std::f64::consts::PI;
@@ -24,20 +24,20 @@ pub use gaussian::{Gaussian, GaussianMixture};
 pub const CUTOFF_SIGMAS: f64 = 8.0;
 
 /// `−1/(2σ²)`: the Gaussians' exponent is `d² · exponent_factor(σ)`.
-#[inline]
+#[inline(always)]
 fn exponent_factor(sigma: f64) -> f64 {
     -0.5 / (sigma * sigma)
 }
 
 /// `1/(σ √(2π))`, the paper's normalisation (eq. 11, 35).
-#[inline]
+#[inline(always)]
 fn normalisation(sigma: f64) -> f64 {
     1.0 / (sigma * (2.0 * PI).sqrt())
 }
 
 /// One axis's factors `exp((t − μ)² · (−1/(2σ²)))` at every lane, for each `(μ, σ)` not
 /// marked `far` (those rows stay 0).
-#[inline]
+#[inline(always)]
 fn axis_factors(
     factors: &[(f64, f64)],
     far: &[bool],
@@ -51,13 +51,13 @@ fn axis_factors(
                 let d = t - mu;
                 *e = d * d * c;
             }
-            exp_in_place(e);
+            exp_lanes(e);
         }
     }
 }
 
 /// Whether `[lo, hi]` is farther than `CUTOFF_SIGMAS · σ` from `mu`.
-#[inline]
+#[inline(always)]
 fn far_1d(mu: f64, sigma: f64, lo: f64, hi: f64) -> bool {
     let d = (lo - mu).max(mu - hi);
     d > CUTOFF_SIGMAS * sigma
@@ -70,12 +70,22 @@ pub trait SensoryFunction: Send + Sync {
 
     /// `φ` at every lane of a batch of quadrature points (the padding lanes included):
     /// `out[k] = φ(q_k)`, up to the documented cut-off of far terms ([`CUTOFF_SIGMAS`]).
+    /// The same as [`SensoryFunction::values_chunk`] on one batch (which it calls).
+    fn values(&self, batch: &PointBatch, out: &mut [f64; BATCH]) {
+        self.values_chunk(std::slice::from_ref(batch), std::slice::from_mut(out));
+    }
+
+    /// `φ` at every lane of several batches of one cell (up to
+    /// [`ladybug_quadrature::CHUNK`] per call from the controllers):
+    /// `out[b][k] = φ(q_{b,k})` for `b < batches.len()` (`out` may be longer), up to the
+    /// documented cut-off of far terms ([`CUTOFF_SIGMAS`]).
     ///
     /// Every quadrature rule of the controllers evaluates `φ` through this method, so it
     /// is required: there is no per-point default a wrapper could silently fall back to.
-    /// The Gaussian densities compute it with vectorised exponentials; a density with no
-    /// batched form may call [`values_per_point`] explicitly.
-    fn values(&self, batch: &PointBatch, out: &mut [f64; BATCH]);
+    /// The Gaussian densities compute it with vectorised exponentials, dispatched once per
+    /// call to the active SIMD level ([`ladybug_quadrature::simd`]); a wrapper forwards it;
+    /// a density with no batched form may call [`values_chunk_per_point`] explicitly.
+    fn values_chunk(&self, batches: &[PointBatch], out: &mut [[f64; BATCH]]);
 
     /// A rigorous lower bound of `φ` over the polygon and where it is attained (or
     /// approached), used to check strict positivity on Q. Required, like
@@ -104,7 +114,7 @@ pub trait SensoryFunction: Send + Sync {
 /// `out[k] = f.value(q_k)` lane by lane: the per-point form of
 /// [`SensoryFunction::values`], for densities that have no batched evaluation (a test's
 /// polynomial, a user's closure). It is one call per point, so an implementation that
-/// uses it says so explicitly.
+/// uses it says so explicitly; [`values_chunk_per_point`] is the same for a chunk.
 pub fn values_per_point<F: SensoryFunction + ?Sized>(
     f: &F,
     batch: &PointBatch,
@@ -112,5 +122,17 @@ pub fn values_per_point<F: SensoryFunction + ?Sized>(
 ) {
     for (k, o) in out.iter_mut().enumerate() {
         *o = f.value(batch.point(k));
+    }
+}
+
+/// [`values_per_point`] for every batch of a chunk: the per-point form of
+/// [`SensoryFunction::values_chunk`].
+pub fn values_chunk_per_point<F: SensoryFunction + ?Sized>(
+    f: &F,
+    batches: &[PointBatch],
+    out: &mut [[f64; BATCH]],
+) {
+    for (b, o) in batches.iter().zip(out.iter_mut()) {
+        values_per_point(f, b, o);
     }
 }
