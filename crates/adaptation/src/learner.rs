@@ -6,6 +6,35 @@
 
 use ladybug_control::GainMatrix;
 
+/// The basis size m: a compile-time constant ([`Fixed`], so that the small loops unroll
+/// and the small copies are inline moves) or a run-time one (`usize`); the same
+/// operations either way.
+pub(crate) trait Dim: Copy {
+    /// m.
+    fn get(self) -> usize;
+}
+
+/// m known at compile time.
+#[derive(Clone, Copy)]
+pub(crate) struct Fixed<const N: usize>;
+
+impl<const N: usize> Dim for Fixed<N> {
+    #[inline(always)]
+    fn get(self) -> usize {
+        N
+    }
+}
+
+impl Dim for usize {
+    #[inline(always)]
+    fn get(self) -> usize {
+        self
+    }
+}
+
+/// The paper's basis size (a constant and a 3 × 3 grid), the one specialised.
+pub(crate) const PAPER_M: usize = 10;
+
 /// Lanes of the fixed-width paths (networks with m ≤ 16): rows padded with zeros to 16
 /// lanes, so that the lane loops have a fixed length and vectorise at every width.
 pub(crate) const LANES: usize = 16;
@@ -26,8 +55,8 @@ pub(crate) struct LearnerScratch {
 /// M̂) K` (as `A_j0 · (1/M̂)`), and the sums over c in ascending order from 0.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
-pub(crate) fn learner_products(
-    m: usize,
+pub(crate) fn learner_products<D: Dim>(
+    d: D,
     a: &[f64],
     inv_mass: f64,
     kg: GainMatrix,
@@ -38,6 +67,7 @@ pub(crate) fn learner_products(
     fa: &mut [f64],
     la: &mut [f64],
 ) {
+    let m = d.get();
     let (a, a_hat, f, fa, la) = (
         &a[..2 * m],
         &a_hat[..m],

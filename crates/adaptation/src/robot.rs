@@ -3,7 +3,7 @@
 //! for consensus) — nothing else reaches it.
 
 use crate::AdaptationGains;
-use crate::learner::{LearnerScratch, learner_products};
+use crate::learner::{Fixed, LearnerScratch, PAPER_M, learner_products};
 use ladybug_control::{BasisNetwork, GainMatrix, effective_exploration_gain};
 use ladybug_geometry::{ConvexPolygon, Point, PolygonView, Vector};
 use ladybug_quadrature::simd::{self, Simd, WithSimd};
@@ -298,7 +298,12 @@ fn robot_terms_at<S: Simd>(
         &mut ws.lambda_a,
         &mut ws.learner,
     );
-    learner_products(m, a, inv_mass, kg, l.a_hat, l.big_lambda, sc, f, fa, la);
+    if m == PAPER_M {
+        let d = Fixed::<PAPER_M>;
+        learner_products(d, a, inv_mass, kg, l.a_hat, l.big_lambda, sc, f, fa, la);
+    } else {
+        learner_products(m, a, inv_mass, kg, l.a_hat, l.big_lambda, sc, f, fa, la);
+    }
     // Consensus Σ_j l_ij (â_i − â_j).
     ws.consensus.clear();
     ws.consensus.resize(m, 0.0);

@@ -96,6 +96,13 @@ pub fn batch_dot(a: &[f64; BATCH], b: &[f64; BATCH]) -> f64 {
             s[l] += ca[l] * cb[l];
         }
     }
+    // The four partial sums are one 4-lane vector (AVX2/AVX-512: a ymm register).
+    // `black_box` keeps the optimiser from fusing the final pairwise sums into the
+    // loop: left alone, LLVM's SLP vectoriser regroups the lanes as {s0, s2}, {s1, s3}
+    // and spends some 30 shuffles per dot (measured in the disassembly at every level);
+    // with the vector stored and the three sums done on it, a dot is 18 instructions.
+    // The value is unchanged (same operations, same order).
+    let s = std::hint::black_box(s);
     (s[0] + s[1]) + (s[2] + s[3])
 }
 

@@ -4,6 +4,7 @@
 //! over a row of the packed Λ vectorised, the same bits at every level.
 
 use super::{AdaptiveSimulation, MIN_ROBOTS_PER_TASK};
+use crate::learner::{Dim, Fixed, PAPER_M};
 use crate::robot::{block_len, compact_len, packed_len};
 use ladybug_control::SensoryFunction;
 use ladybug_quadrature::simd::{self, Simd, WithSimd};
@@ -68,34 +69,6 @@ fn cholesky_solve<D: Dim>(d: D, a: &mut [f64], r: &mut [f64]) -> bool {
     }
     true
 }
-
-/// The basis size m: a compile-time constant ([`Fixed`], so that the small loops unroll)
-/// or a run-time one (`usize`); the same operations either way.
-trait Dim: Copy {
-    /// m.
-    fn get(self) -> usize;
-}
-
-/// m known at compile time.
-#[derive(Clone, Copy)]
-struct Fixed<const N: usize>;
-
-impl<const N: usize> Dim for Fixed<N> {
-    #[inline(always)]
-    fn get(self) -> usize {
-        N
-    }
-}
-
-impl Dim for usize {
-    #[inline(always)]
-    fn get(self) -> usize {
-        self
-    }
-}
-
-/// The paper's basis size (a constant and a 3 × 3 grid), the one specialised.
-const PAPER_M: usize = 10;
 
 /// One robot's semi-implicit update (see [`AdaptiveSimulation::step`]).
 struct RobotUpdate<'a> {
