@@ -7,7 +7,8 @@
 //! - `learner_update_per_robot_*`: the adaptive robot update alone (`robot_rates`: the
 //!   m = 10 basis moments M̂, L̂, ∫K(q−p)ᵀ, F_i, the adaptation law), per robot.
 //!
-//! `cargo bench -p ladybug-benches --bench quadrature`
+//! `cargo bench -p ladybug-benches --bench quadrature` (`LADYBUG_SIMD=baseline|avx2|avx512`
+//! forces a SIMD level; unset: the best this CPU has)
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use ladybug_adaptation::{
@@ -21,6 +22,7 @@ use ladybug_quadrature::{Rule, coverage_moments};
 use std::hint::black_box;
 
 fn moments(c: &mut Criterion) {
+    ladybug_benches::simd_level_from_env();
     let rules = [
         ("grid7x7", Rule::PaperGrid),
         ("triangle4", Rule::Triangle { degree: 4 }),
@@ -85,6 +87,7 @@ fn moments(c: &mut Criterion) {
 /// The adaptive update of every robot of a real 1000-robot partition, one robot at a
 /// time, from a mid-run learner state (â above a_min, Λ and λ non-zero).
 fn learner_update(c: &mut Criterion) {
+    ladybug_benches::simd_level_from_env();
     let n = 1000;
     let (p, v) = lloyd_partition(n, 2008, 30);
     let region = ConvexPolygon::unit_square();

@@ -2,7 +2,8 @@
 //! law the learner update), per robot, for n = 10 .. 1e5 robots uniform in the unit
 //! square, the paper's densities and the default quadrature rule.
 //!
-//! `cargo bench -p ladybug-benches --bench step`
+//! `cargo bench -p ladybug-benches --bench step` (`LADYBUG_SIMD=baseline|avx2|avx512`
+//! forces a SIMD level; unset: the best this CPU has)
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use ladybug_adaptation::{AdaptationGains, AdaptiveIntegrator, AdaptiveSimulation};
@@ -18,6 +19,7 @@ fn samples(n: usize) -> usize {
 }
 
 fn non_adaptive(c: &mut Criterion) {
+    ladybug_benches::simd_level_from_env();
     for integrator in [Integrator::Euler, Integrator::Rk4] {
         let mut group = c.benchmark_group(format!("nonadaptive_step_{}", integrator.name()));
         for &n in &SIZES {
@@ -45,6 +47,7 @@ fn non_adaptive(c: &mut Criterion) {
 }
 
 fn adaptive(c: &mut Criterion) {
+    ladybug_benches::simd_level_from_env();
     let basis = BasisNetwork::paper();
     let mut a = vec![0.1; 10];
     a[1] = 100.0;
