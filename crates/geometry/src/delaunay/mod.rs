@@ -1,0 +1,278 @@
+//! The Delaunay triangulation of the generators, with the circumcentre of every
+//! triangle: the fast route of the global Voronoi partition.
+//!
+//! The Voronoi vertices of the unbounded diagram are the circumcentres of the Delaunay
+//! triangles, and the Voronoi neighbours of a site (bounded to any convex Q or not) are
+//! among its Delaunay neighbours. So a site that is not on the hull and whose
+//! circumcentres all lie strictly inside Q has the fan of its circumcentres as its
+//! bounded cell; every other site's cell follows from its fan or its Delaunay neighbours
+//! (see `VoronoiPartition::compute_from_mesh`).
+//!
+//! The triangulation is Bowyer–Watson incremental insertion with exact predicates
+//! (`robust`, Shewchuk's adaptive orientation and in-circle tests), in Hilbert-curve
+//! order of a bucket grid: each point is located by a short visibility walk from the
+//! previous one, and triangles that are near in the plane are near in memory, which is
+//! what keeps the per-site passes in cache at n = 1e5. The hull is closed by a *ghost*
+//! vertex: every hull edge has a ghost triangle `[u, v, GHOST]` on its outer side, so
+//! every vertex's fan is a closed cycle. All buffers are reused: once warm, a rebuild
+//! allocates nothing.
+//!
+//! Anything unexpected makes [`Mesh::build`] return `false` and the caller use the
+//! bucket-grid route, which also produces the documented errors: fewer than three
+//! points, all collinear, exact duplicates, two generators closer than the coincidence
+//! tolerance (the closest pair of points is a Delaunay edge, so checking every edge
+//! tells whether there is such a pair; the grid route then names the pair exactly as it
+//! always has), and, as a safety net, a walk or a cavity that does not close, or a
+//! triangle that is not certainly counter-clockwise.
+
+mod hilbert;
+mod insertion;
+mod predicates;
+#[cfg(test)]
+mod tests;
+
+use crate::{ConvexPolygon, HalfPlane, Point, Vector};
+use predicates::{circumcentre_checked, orient};
+
+/// The vertex at infinity that closes the hull.
+pub(crate) const GHOST: u32 = u32::MAX;
+
+/// A circumcentre; the edges of Q it is not inside of by more than the boundary
+/// tolerance (bit k for edge k; all bits when Q has more than 32 edges and the centre
+/// is not inside); and whether it lies within `scale` of Q's bounding box (near enough
+/// to be accurate: far circumcentres belong to slivers along the hull). Ghost triangles
+/// are neither inside nor near.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Centre {
+    pub(crate) point: Point,
+    pub(crate) outside: u32,
+    pub(crate) near: bool,
+}
+
+impl Default for Centre {
+    fn default() -> Self {
+        Self {
+            point: Point::origin(),
+            outside: u32::MAX,
+            near: false,
+        }
+    }
+}
+
+/// What a walk around a site found.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Fan {
+    /// The site is on the hull (its fan has ghost triangles).
+    pub(crate) on_hull: bool,
+    /// The edges of Q that some circumcentre is not inside of (see [`Centre`]); zero
+    /// when every circumcentre is inside Q.
+    pub(crate) outside: u32,
+    /// Every circumcentre (of a finite triangle) is near Q.
+    pub(crate) all_near: bool,
+    /// The position in the ring of the lexicographically smallest centre (the first of
+    /// equal ones), when the site is not on the hull.
+    pub(crate) smallest: usize,
+    /// For a hull site, the position in the ring of the one ghost entry: its neighbour
+    /// is the next hull vertex w (counter-clockwise), the entry before it is the
+    /// triangle on the previous hull edge (u -> site, labelled u), the entry after it the
+    /// triangle on the next hull edge (site -> w). Walking from the entry after it to the
+    /// entry before it visits the finite triangles counter-clockwise.
+    pub(crate) ghost_at: usize,
+}
+
+/// A triangle: vertices counter-clockwise (ghost triangles have [`GHOST`] last) and the
+/// opposite halfedge of each edge, in one record, so that a visit touches one cache line
+/// and costs one bounds check.
+#[derive(Debug, Default, Clone, Copy)]
+pub(crate) struct Tri {
+    pub(crate) v: [u32; 3],
+    pub(crate) twin: [u32; 3],
+}
+
+const NEXT: [usize; 3] = [1, 2, 0];
+const PREV: [usize; 3] = [2, 0, 1];
+
+/// Halfedge `e = 4 t + k` as (triangle t, edge k within it). (Four, not three: a shift
+/// and a mask are cheaper than a division.)
+#[inline]
+fn split(e: u32) -> (usize, usize) {
+    ((e >> 2) as usize, (e & 3) as usize)
+}
+
+/// A Delaunay triangulation of the generators with its circumcentres, and the scratch
+/// space to build it again.
+#[derive(Debug, Default, Clone)]
+pub(crate) struct Mesh {
+    /// The sites by point index (rank, Hilbert order): position and generator index.
+    pub(crate) pos: Vec<Point>,
+    pub(crate) robot: Vec<usize>,
+    /// The triangles; halfedge `e = 4 t + k` (k < 3) runs from `tris[t].v[k]` to
+    /// `tris[t].v[(k + 1) % 3]`.
+    pub(crate) tris: Vec<Tri>,
+    /// One outgoing halfedge of every vertex.
+    pub(crate) out: Vec<u32>,
+    /// The circumcentre of every triangle.
+    pub(crate) centres: Vec<Centre>,
+    /// Q as half-planes (edge k's outward unit normal and start vertex).
+    pub(crate) planes: Vec<HalfPlane>,
+    // Hilbert order of the buckets, cached for the grid shape it was made for.
+    curve_shape: (usize, usize),
+    curve_rank: Vec<u32>,
+    count: Vec<u32>,
+    /// Number of triangles in use (the arrays are sized for the final count).
+    ntri: usize,
+    // Insertion scratch: the cavity's triangles, its boundary edges, the search's work
+    // list of (cavity triangle, edge) pairs, and each vertex's spoke halfedge.
+    work: Vec<(u32, u8)>,
+    cavity: Vec<u32>,
+    boundary: Vec<(u32, u32, u32)>,
+    spoke: Vec<u32>,
+}
+
+impl Mesh {
+    /// Q's edges as half-planes with unit outward normals, for [`Mesh::build`] and for
+    /// the caller's quick inside test of the generators.
+    pub(crate) fn set_region(&mut self, region: &ConvexPolygon) {
+        let q = region.vertices();
+        self.planes.clear();
+        for k in 0..q.len() {
+            let a = q[k];
+            let d = q[if k + 1 == q.len() { 0 } else { k + 1 }] - a;
+            let d = d / d.norm();
+            self.planes.push(HalfPlane::new(Vector::new(d.y, -d.x), a));
+        }
+    }
+
+    /// Triangulate `generators` and compute the circumcentres. Returns `false` when the
+    /// fast route cannot be used (see the module documentation); `coincident` is the
+    /// absolute coincidence distance. [`Mesh::set_region`] must have been called.
+    pub(crate) fn build(
+        &mut self,
+        region: &ConvexPolygon,
+        generators: &[Point],
+        coincident: f64,
+    ) -> bool {
+        let n = generators.len();
+        if n < 3 || n >= (u32::MAX / 8) as usize {
+            return false;
+        }
+        self.order_sites(region, generators);
+        if !self.triangulate() {
+            return false;
+        }
+        self.finish(region, coincident)
+    }
+
+    /// Circumcentres, validity and coincidence checks, and each vertex's outgoing
+    /// halfedge.
+    fn finish(&mut self, region: &ConvexPolygon, coincident: f64) -> bool {
+        let n = self.pos.len();
+        let tol = region.boundary_tolerance();
+        let (lo, hi) = region.bounding_box();
+        let reach = region.scale();
+        let (lo, hi) = (
+            Point::new(lo.x - reach, lo.y - reach),
+            Point::new(hi.x + reach, hi.y + reach),
+        );
+        let coincident2 = coincident * coincident;
+        let ntri = self.ntri;
+        self.centres.clear();
+        self.out.clear();
+        self.out.resize(n, u32::MAX);
+        let (tris, pos, out, centres) = (&self.tris, &self.pos, &mut self.out, &mut self.centres);
+        for (t, tr) in tris[..ntri].iter().enumerate() {
+            let e = 4 * t as u32;
+            let [ia, ib, ic] = tr.v;
+            out[ia as usize] = e;
+            out[ib as usize] = e + 1;
+            if ic == GHOST {
+                centres.push(Centre::default());
+                continue;
+            }
+            out[ic as usize] = e + 2;
+            let (a, b, c) = (pos[ia as usize], pos[ib as usize], pos[ic as usize]);
+            let (point, shortest2, ccw) = circumcentre_checked(a, b, c);
+            // Counter-clockwise by construction (exact predicates); checked as a guard.
+            if !ccw && orient(a, b, c) <= 0.0 {
+                return false;
+            }
+            // Every finite edge is an edge of a finite triangle.
+            if shortest2 <= coincident2 {
+                return false;
+            }
+            let mut outside = 0u32;
+            for (k, pl) in self.planes.iter().enumerate() {
+                outside |= u32::from(pl.value(point) >= -tol) << (k & 31);
+            }
+            if outside != 0 && self.planes.len() > 32 {
+                outside = u32::MAX;
+            }
+            let near = point.x >= lo.x && point.x <= hi.x && point.y >= lo.y && point.y <= hi.y;
+            centres.push(Centre {
+                point,
+                outside,
+                near,
+            });
+        }
+        self.out.iter().all(|&e| e != u32::MAX)
+    }
+
+    /// Walk the triangles around vertex `r` counter-clockwise from its outgoing
+    /// halfedge, pushing each finite triangle's circumcentre and the neighbour (rank)
+    /// across the edge to the next triangle. Of the two ghost triangles of a hull site,
+    /// one pushes nothing and the other its finite neighbour with a placeholder point
+    /// (see [`Fan::ghost_at`]). `None` if the walk takes more than `limit` steps.
+    #[inline]
+    pub(crate) fn fan(
+        &self,
+        r: usize,
+        ring: &mut Vec<(Point, usize)>,
+        limit: usize,
+    ) -> Option<Fan> {
+        let mut fan = Fan {
+            on_hull: false,
+            outside: 0,
+            all_near: true,
+            smallest: 0,
+            ghost_at: usize::MAX,
+        };
+        let start = ring.len();
+        let e0 = self.out[r];
+        let mut e = e0;
+        for _ in 0..limit {
+            let (t, k) = split(e);
+            let tr = &self.tris[t];
+            let pk = PREV[k];
+            let nb = tr.v[pk];
+            if tr.v[2] == GHOST {
+                fan.on_hull = true;
+                fan.outside = u32::MAX;
+                if nb != GHOST {
+                    fan.ghost_at = ring.len() - start;
+                    ring.push((Point::origin(), nb as usize));
+                }
+            } else {
+                let c = self.centres[t];
+                fan.outside |= c.outside;
+                fan.all_near &= c.near;
+                // The lexicographically smallest centre so far (branch-free: which one it
+                // is is unpredictable).
+                let k = ring.len() - start;
+                let best = ring.get(start + fan.smallest).map_or(c.point, |b| b.0);
+                let smaller = c
+                    .point
+                    .x
+                    .total_cmp(&best.x)
+                    .then(c.point.y.total_cmp(&best.y))
+                    .is_lt();
+                fan.smallest ^= (fan.smallest ^ k) & usize::from(smaller).wrapping_neg();
+                ring.push((c.point, nb as usize));
+            }
+            e = tr.twin[pk];
+            if e == e0 {
+                return Some(fan);
+            }
+        }
+        None
+    }
+}
