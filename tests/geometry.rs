@@ -2,7 +2,8 @@
 //! checked against the brute-force oracle and the partition invariants.
 
 use ladybug_geometry::{
-    ConvexPolygon, GeometryError, HalfPlane, Point, Vector, VoronoiPartition, voronoi_cell,
+    CellRequest, CellWorkspace, ConvexPolygon, GeometryError, HalfPlane, Point, Vector,
+    VoronoiPartition, voronoi_cell, voronoi_cell_with,
 };
 use ladybug_testkit::strategies::{
     almost_cocircular, almost_collinear, config, convex_polygon, lattice, region_and_generators,
@@ -146,6 +147,7 @@ proptest! {
     #[test]
     fn per_robot_cell_matches_partition((q, g) in region_and_generators(40)) {
         let v = check(&q, &g)?;
+        let mut ws = CellWorkspace::new();
         for i in 0..g.len() {
             // Candidates: only the robots within the certified radius, as a robot would hear.
             let all: Vec<(usize, Point)> = g.iter().copied().enumerate().collect();
@@ -158,6 +160,12 @@ proptest! {
                 .map(|&(_, p)| (p - g[i]).norm()).fold(f64::INFINITY, f64::min);
             let local = voronoi_cell(&q, i, g[i], &near, unseen)
                 .map_err(|e| TestCaseError::fail(e.to_string()))?;
+            // The same request through one workspace reused from robot to robot: the
+            // same cell, bit for bit (nothing carries over from the previous robot).
+            let request = CellRequest { robot: i, position: g[i], candidates: &near, unseen_distance: unseen };
+            let reused = voronoi_cell_with(&q, &request, &mut ws)
+                .map_err(|e| TestCaseError::fail(e.to_string()))?;
+            prop_assert_eq!(&reused, &local);
             // Same cell, vertex by vertex. Not bit-identical: the partition clips in ring
             // batches and this in one sorted pass, so vertices may differ in the last ulps
             // (and the list may start at another vertex). 1e-13 L is ~500 ulps of L.

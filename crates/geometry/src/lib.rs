@@ -25,6 +25,8 @@
 //!   boundary contact, from a Delaunay triangulation (a bucket grid as the fallback).
 //! - [`voronoi_cell`]: one robot's cell from the robots it knows, with the security
 //!   radius that certifies no other robot can cut it (Cortés et al.'s distributed form).
+//!   [`voronoi_cell_with`] takes the same inputs as one [`CellRequest`] and reuses a
+//!   [`CellWorkspace`].
 //! - [`Tolerances`]: every relative tolerance, documented in one place.
 //!
 //! # Paper mapping
@@ -49,7 +51,8 @@ pub use error::GeometryError;
 pub use polygon::{ConvexPolygon, PolygonView};
 pub use tolerance::Tolerances;
 pub use voronoi::{
-    CellWorkspace, EdgeSource, VoronoiCell, VoronoiPartition, voronoi_cell, voronoi_cell_with,
+    CellRequest, CellWorkspace, EdgeSource, VoronoiCell, VoronoiPartition, voronoi_cell,
+    voronoi_cell_with,
 };
 
 /// A point in the plane.

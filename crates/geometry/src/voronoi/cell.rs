@@ -280,30 +280,64 @@ pub fn voronoi_cell(
     candidates: &[(usize, Point)],
     unseen_distance: f64,
 ) -> Result<VoronoiCell, GeometryError> {
-    let mut ws = CellWorkspace::new();
-    voronoi_cell_with(
-        region,
+    let request = CellRequest {
         robot,
         position,
         candidates,
         unseen_distance,
-        &mut ws,
-    )
+    };
+    voronoi_cell_with(region, &request, &mut CellWorkspace::new())
+}
+
+/// What robot i knows when it computes its own cell (sec. III): its index and position
+/// `p_i`, the robots it has heard from, and a lower bound on the distance to every robot
+/// it has not heard from. The arguments of [`voronoi_cell`], as one value.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CellRequest<'a> {
+    /// The robot i whose cell is computed.
+    pub robot: usize,
+    /// Its position `p_i` (the generator).
+    pub position: Point,
+    /// `(index, position)` of the robots it has heard from, in any order (robot i
+    /// itself is ignored if present).
+    pub candidates: &'a [(usize, Point)],
+    /// A lower bound on `‖p_j − p_i‖` for every robot j not in `candidates`
+    /// (`f64::INFINITY` when the list is complete).
+    pub unseen_distance: f64,
 }
 
 /// [`voronoi_cell`] with caller-owned scratch space, for a control loop that recomputes
-/// the cell every step.
+/// the cell every step (no allocation in the clipping once the workspace is warm).
 ///
 /// # Errors
 /// As [`voronoi_cell`].
+///
+/// # Example
+/// ```
+/// use ladybug_geometry::{CellRequest, CellWorkspace, ConvexPolygon, Point, voronoi_cell_with};
+/// let q = ConvexPolygon::unit_square();
+/// let mut ws = CellWorkspace::new();
+/// let others = [(1, Point::new(0.75, 0.5))];
+/// let request = CellRequest {
+///     robot: 0,
+///     position: Point::new(0.25, 0.5),
+///     candidates: &others,
+///     unseen_distance: f64::INFINITY,
+/// };
+/// let cell = voronoi_cell_with(&q, &request, &mut ws).unwrap();
+/// assert!((cell.polygon().area() - 0.5).abs() < 1e-15);
+/// ```
 pub fn voronoi_cell_with(
     region: &ConvexPolygon,
-    robot: usize,
-    position: Point,
-    candidates: &[(usize, Point)],
-    unseen_distance: f64,
+    request: &CellRequest<'_>,
     ws: &mut CellWorkspace,
 ) -> Result<VoronoiCell, GeometryError> {
+    let &CellRequest {
+        robot,
+        position,
+        candidates,
+        unseen_distance,
+    } = request;
     check_generator(region, robot, position)?;
     let tol = region.tolerances();
     let scale = region.scale();

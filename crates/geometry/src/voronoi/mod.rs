@@ -28,7 +28,7 @@ mod from_grid;
 mod from_mesh;
 mod partition;
 
-pub use cell::{CellWorkspace, VoronoiCell, voronoi_cell, voronoi_cell_with};
+pub use cell::{CellRequest, CellWorkspace, VoronoiCell, voronoi_cell, voronoi_cell_with};
 pub use partition::VoronoiPartition;
 
 /// What made an edge of a cell: an edge of the region Q, or the bisector with another
