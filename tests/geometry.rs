@@ -6,7 +6,8 @@ use ladybug_geometry::{
     VoronoiPartition, voronoi_cell, voronoi_cell_with,
 };
 use ladybug_testkit::strategies::{
-    almost_cocircular, almost_collinear, config, convex_polygon, lattice, region_and_generators,
+    Layout, almost_cocircular, almost_collinear, boundary_lattice, config, convex_polygon,
+    exactly_cocircular, exactly_collinear, lattice, region_and_generators,
     region_and_generators_at,
 };
 use ladybug_testkit::voronoi_oracle::{
@@ -108,6 +109,41 @@ proptest! {
 
     #[test]
     fn nearly_collinear_generators(g in almost_collinear(12, 1e-9)) {
+        let q = ConvexPolygon::unit_square();
+        let v = check(&q, &g)?;
+        agree_with_oracle(&q, &g, &v)?;
+    }
+
+    // Exactly collinear generators (issue 15): the collinear route's slabs, against the
+    // oracle vertex by vertex.
+    #[test]
+    fn exactly_collinear_generators(g in exactly_collinear(60)) {
+        let q = ConvexPolygon::unit_square();
+        let v = check(&q, &g)?;
+        agree_with_oracle(&q, &g, &v)?;
+    }
+
+    // Collinear up to 1e-12: the triangulation of slivers, inserted along the line.
+    #[test]
+    fn collinear_up_to_rounding(g in almost_collinear(60, 1e-12)) {
+        let q = ConvexPolygon::unit_square();
+        let v = check(&q, &g)?;
+        agree_with_oracle(&q, &g, &v)?;
+    }
+
+    // Exactly cocircular (integer points of a circle, scaled by a power of two), with
+    // or without the centre: every exact in-circle test among them is zero.
+    #[test]
+    fn exactly_cocircular_generators(g in exactly_cocircular()) {
+        let q = ConvexPolygon::unit_square();
+        let v = check(&q, &g)?;
+        agree_with_oracle(&q, &g, &v)?;
+    }
+
+    // Lattices covering Q up to its boundary and corners, one robot possibly 1e-10 from
+    // a lattice point.
+    #[test]
+    fn lattices_including_the_boundary(g in boundary_lattice(12)) {
         let q = ConvexPolygon::unit_square();
         let v = check(&q, &g)?;
         agree_with_oracle(&q, &g, &v)?;
@@ -629,5 +665,107 @@ fn recompute_reuses_state_without_carrying_it_over() {
                 assert!(v.is_empty());
             }
         }
+    }
+}
+
+/// The degenerate layouts of issue 15 at sizes where a quadratic route would show (the
+/// speed itself is measured by `benches/voronoi.rs`, not here): the invariants on the
+/// whole partition where the checker's O(n²) sampling is affordable, and the oracle
+/// vertex by vertex on a spread subset of cells.
+#[test]
+fn large_degenerate_layouts_match_the_oracle() {
+    let q = ConvexPolygon::unit_square();
+    for layout in Layout::ALL {
+        let g = layout.points(4000, 0x15);
+        let v = VoronoiPartition::new(&q, &g).unwrap_or_else(|e| panic!("{}: {e}", layout.name()));
+        let total: f64 = (0..g.len()).map(|i| v.cell(i).area()).sum();
+        assert!(
+            (total - q.area()).abs() <= AREA_REL * q.area(),
+            "{}: areas sum to {total}",
+            layout.name()
+        );
+        agree_with_oracle_on(&q, &g, &v, (0..g.len()).step_by(61));
+        let small = layout.points(300, 0x15);
+        let v = VoronoiPartition::new(&q, &small).unwrap();
+        check_partition(&q, &small, &v, AREA_REL, DIST_REL)
+            .unwrap_or_else(|e| panic!("{}: {e}", layout.name()));
+    }
+}
+
+/// The 101 × 101 lattice including the boundary (robots in Q's corners and along its
+/// edges) with two robots 1e-10 apart: every cell a square (or its half or quarter on
+/// ∂Q), the close pair split by their bisector and neighbours.
+#[test]
+fn boundary_lattice_with_a_close_pair() {
+    let q = ConvexPolygon::unit_square();
+    let k = 101;
+    let h = 0.01;
+    let mut g: Vec<Point> = (0..k * k)
+        .map(|m| Point::new((m / k) as f64 * h, (m % k) as f64 * h))
+        .collect();
+    // Robot 5100 is the centre (1/2, 1/2); its twin 1e-10 to the right.
+    let centre = 50 * k + 50;
+    let twin = k * k;
+    g.push(g[centre] + Vector::new(1e-10, 0.0));
+    let v = VoronoiPartition::new(&q, &g).unwrap();
+    let total: f64 = (0..g.len()).map(|i| v.cell(i).area()).sum();
+    assert!((total - 1.0).abs() <= AREA_REL);
+    for i in 0..k * k {
+        // The pair and the cells they cut (their bisectors with the pair tilt by ~1e-8).
+        if i == centre || v.neighbors(centre).contains(&i) || v.neighbors(twin).contains(&i) {
+            continue;
+        }
+        let on_edges = [i / k == 0 || i / k == k - 1, i % k == 0 || i % k == k - 1];
+        let expected = h * h / f64::from(1 << on_edges.iter().filter(|&&e| e).count());
+        // Lattice points i h are rounded: cell corners move by ulps, areas by ~1e-18.
+        assert!((v.cell(i).area() - expected).abs() <= 1e-15, "cell {i}");
+        assert_eq!(
+            v.neighbors(i).len(),
+            4 - on_edges.iter().filter(|&&e| e).count(),
+            "cell {i}"
+        );
+    }
+    assert!(v.neighbors(centre).contains(&twin));
+    assert!(v.neighbors(twin).contains(&centre));
+    // The pair shares the centre's square, up to the twin's offset d = 1e-10: each of
+    // the four bisectors with the lattice neighbours moves by at most d/2 along its
+    // length h, so the union's area changes by at most 4 (d/2) h = 2e-12.
+    let pair = v.cell(centre).area() + v.cell(twin).area();
+    assert!((pair - h * h).abs() <= 2e-10 * h, "pair area {pair}");
+    agree_with_oracle_on(&q, &g, &v, (0..g.len()).step_by(97).chain([centre, twin]));
+}
+
+/// Robots closer than the coincidence tolerance keep their typed error naming both, on
+/// every route: a line (the collinear route), a lattice and a cluster (the Delaunay
+/// route), two robots (the grid route).
+#[test]
+fn coincident_robots_are_named_on_every_route() {
+    let q = ConvexPolygon::unit_square();
+    let cases: Vec<(Vec<Point>, usize, usize)> = {
+        let mut line = Layout::Line.points(1000, 1);
+        line.insert(400, line[700] + Vector::new(4e-13, 0.0));
+        let mut lattice = Layout::BoundaryLattice.points(400, 1);
+        let dup = lattice[17];
+        lattice.push(dup);
+        let n = lattice.len();
+        let mut cluster = Layout::Cluster.points(500, 2);
+        cluster.insert(3, cluster[250] + Vector::new(-3e-13, 5e-13));
+        vec![
+            (line, 400, 701),
+            (lattice, 17, n - 1),
+            (cluster, 3, 251),
+            (
+                vec![Point::new(0.5, 0.5), Point::new(0.5, 0.5 + 9e-13)],
+                0,
+                1,
+            ),
+        ]
+    };
+    for (g, first, second) in cases {
+        let e = VoronoiPartition::new(&q, &g);
+        assert!(
+            matches!(e, Err(GeometryError::CoincidentGenerators { first: a, second: b, .. }) if (a, b) == (first, second)),
+            "expected ({first}, {second}): {e:?}"
+        );
     }
 }

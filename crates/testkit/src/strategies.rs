@@ -169,6 +169,109 @@ pub fn almost_cocircular(n: usize, jitter: f64) -> impl Strategy<Value = Vec<Poi
         })
 }
 
+/// 2 to `max_n` distinct points *exactly* on one line through the unit square (every
+/// orientation test of three of them is exactly zero): horizontal, vertical, diagonal
+/// (x = y), or the lattice line `(a, b) + k (dx, dy) / 64` with small integers dx, dy
+/// (sums of dyadic numbers with few bits are exact). Sorted or shuffled.
+pub fn exactly_collinear(max_n: usize) -> impl Strategy<Value = Vec<Point>> {
+    (
+        0usize..4,
+        proptest::collection::btree_set(1u32..1023, 2..=max_n),
+        0.0f64..1.0,
+        (1i32..4, -3i32..4),
+        any::<u64>(),
+    )
+        .prop_map(|(kind, ts, c, (dx, dy), shuffle)| {
+            let mut pts: Vec<Point> = ts
+                .iter()
+                .map(|&step| {
+                    let t = f64::from(step) / 1024.0;
+                    match kind {
+                        0 => Point::new(t, c),
+                        1 => Point::new(c, t),
+                        2 => Point::new(t, t),
+                        _ => {
+                            // From (1/2, 1/2) in steps of (dx, dy) / 2^12 (|offset| <
+                            // 3/8: inside the square): dyadic numbers of a dozen bits,
+                            // so the points are exactly on the line.
+                            let k = (f64::from(step) - 512.0) / 4096.0;
+                            Point::new(0.5 + k * f64::from(dx), 0.5 + k * f64::from(dy))
+                        }
+                    }
+                })
+                .collect();
+            shuffle_with(&mut pts, shuffle);
+            pts
+        })
+}
+
+/// A seeded Fisher–Yates shuffle (xorshift64).
+pub fn shuffle_with<T>(items: &mut [T], seed: u64) {
+    let mut s = seed | 1;
+    for k in (1..items.len()).rev() {
+        s ^= s << 13;
+        s ^= s >> 7;
+        s ^= s << 17;
+        items.swap(k, (s % (k as u64 + 1)) as usize);
+    }
+}
+
+/// A subset of the lattice points on a circle about (1/2, 1/2): the integer solutions of
+/// `x² + y² = r²` for r = 5, 25 or 65 (12, 20 and 36 of them), scaled by a power of two
+/// so that they are *exactly* cocircular in floating point, with optionally the centre.
+/// Every Voronoi vertex among them is the centre, of degree up to 36.
+pub fn exactly_cocircular() -> impl Strategy<Value = Vec<Point>> {
+    (0usize..3, any::<u64>(), any::<bool>(), 3usize..=36).prop_map(
+        |(which, mask, with_centre, keep)| {
+            let (r, scale) = [(5i64, 1.0 / 16.0), (25, 1.0 / 64.0), (65, 1.0 / 256.0)][which];
+            let mut pts = Vec::new();
+            for x in -r..=r {
+                for y in -r..=r {
+                    if x * x + y * y == r * r {
+                        pts.push(Point::new(0.5 + x as f64 * scale, 0.5 + y as f64 * scale));
+                    }
+                }
+            }
+            shuffle_with(&mut pts, mask);
+            pts.truncate(keep.max(3));
+            if with_centre {
+                pts.push(Point::new(0.5, 0.5));
+            }
+            pts
+        },
+    )
+}
+
+/// A `k × k` lattice of spacing 1/(k − 1) covering the unit square *including its
+/// boundary and corners* (collinear hull points, cocircular quadruples), k in 2..=max_k,
+/// shuffled, with optionally one extra robot 1e-10 from a lattice point (a hundred
+/// times the unit square's coincidence distance, 1e-12), inside Q.
+pub fn boundary_lattice(max_k: usize) -> impl Strategy<Value = Vec<Point>> {
+    (
+        2..=max_k,
+        any::<u64>(),
+        proptest::option::of((0usize..10_000, 0.0..TAU)),
+    )
+        .prop_map(|(k, seed, extra)| {
+            let h = 1.0 / (k - 1) as f64;
+            let mut pts: Vec<Point> = (0..k * k)
+                .map(|m| Point::new((m / k) as f64 * h, (m % k) as f64 * h))
+                .collect();
+            if let Some((at, angle)) = extra {
+                let p = pts[at % pts.len()];
+                let mut q = p + Vector::new(angle.cos(), angle.sin()) * 1e-10;
+                if !ConvexPolygon::unit_square().contains(q) {
+                    // Towards the centre instead: inside from any boundary point.
+                    let inward = Point::new(0.5, 0.5) - p;
+                    q = p + inward / inward.norm() * 1e-10;
+                }
+                pts.push(q);
+            }
+            shuffle_with(&mut pts, seed);
+            pts
+        })
+}
+
 /// A `k × k` regular lattice in the unit square (every interior Voronoi vertex has
 /// degree four), with a random uniform offset so it is not aligned to the square's edges.
 pub fn lattice(k: usize) -> impl Strategy<Value = Vec<Point>> {
@@ -182,4 +285,108 @@ pub fn lattice(k: usize) -> impl Strategy<Value = Vec<Point>> {
         }
         out
     })
+}
+
+/// The configurations real swarms start in, and the classic degenerate inputs of a
+/// Voronoi partition, in the unit square: deterministic point sets for tests and
+/// benches (issue 15). [`Layout::points`] builds one.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Layout {
+    /// Uniform, from [`seeded_points`].
+    Uniform,
+    /// Evenly spaced on the horizontal line y = 1/2 (exactly collinear).
+    Line,
+    /// Evenly spaced on the diagonal x = y (exactly collinear).
+    Diagonal,
+    /// [`Layout::Line`] with every y moved by up to ±1e-12 (seeded): nearly collinear.
+    JitteredLine,
+    /// On the segment from (0.1, 0.2) to (0.9, 0.75): collinear up to the rounding of
+    /// the coordinates (a slanted line has no exactly collinear floating-point points).
+    SlantedLine,
+    /// Evenly spaced on the circle of radius 0.4 about (1/2, 1/2): cocircular up to
+    /// rounding, every Voronoi vertex near the centre.
+    Circle,
+    /// [`Layout::Circle`] and the centre itself.
+    CircleAndCentre,
+    /// A k × k lattice, k = ⌈√n⌉, spacing 1/(k − 1), including the boundary of Q and
+    /// its corners (k² points, not n): cocircular quadruples everywhere and collinear
+    /// hull points.
+    BoundaryLattice,
+    /// Uniform in the box of side 1e-6 about (1/2, 1/2): launched from one spot.
+    Cluster,
+}
+
+impl Layout {
+    /// Every layout, for sweeps.
+    pub const ALL: [Layout; 9] = [
+        Layout::Uniform,
+        Layout::Line,
+        Layout::Diagonal,
+        Layout::JitteredLine,
+        Layout::SlantedLine,
+        Layout::Circle,
+        Layout::CircleAndCentre,
+        Layout::BoundaryLattice,
+        Layout::Cluster,
+    ];
+
+    /// The layout's name (kebab case), as benches and examples take it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Layout::Uniform => "uniform",
+            Layout::Line => "line",
+            Layout::Diagonal => "diagonal",
+            Layout::JitteredLine => "jittered-line",
+            Layout::SlantedLine => "slanted-line",
+            Layout::Circle => "circle",
+            Layout::CircleAndCentre => "circle-and-centre",
+            Layout::BoundaryLattice => "boundary-lattice",
+            Layout::Cluster => "cluster",
+        }
+    }
+
+    /// The layout named `name` ([`Layout::name`]).
+    pub fn from_name(name: &str) -> Option<Layout> {
+        Layout::ALL.into_iter().find(|l| l.name() == name)
+    }
+
+    /// About `n` points (exactly `n`, except [`Layout::BoundaryLattice`]: k² points and
+    /// [`Layout::CircleAndCentre`]: n + 1), from `seed` where the layout is random.
+    pub fn points(self, n: usize, seed: u64) -> Vec<Point> {
+        let even = |k: usize| (k as f64 + 0.5) / n as f64;
+        let mut s = seed | 1;
+        let mut next = move || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            (s >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let circle = |k: usize| {
+            let a = TAU * k as f64 / n as f64;
+            Point::new(0.5 + 0.4 * a.cos(), 0.5 + 0.4 * a.sin())
+        };
+        match self {
+            Layout::Uniform => seeded_points(&ConvexPolygon::unit_square(), n, seed),
+            Layout::Line => (0..n).map(|k| Point::new(even(k), 0.5)).collect(),
+            Layout::Diagonal => (0..n).map(|k| Point::new(even(k), even(k))).collect(),
+            Layout::JitteredLine => (0..n)
+                .map(|k| Point::new(even(k), 0.5 + 1e-12 * (2.0 * next() - 1.0)))
+                .collect(),
+            Layout::SlantedLine => (0..n)
+                .map(|k| Point::new(0.1 + 0.8 * even(k), 0.2 + 0.55 * even(k)))
+                .collect(),
+            Layout::Circle => (0..n).map(circle).collect(),
+            Layout::CircleAndCentre => (0..n).map(circle).chain([Point::new(0.5, 0.5)]).collect(),
+            Layout::BoundaryLattice => {
+                let k = ((n as f64).sqrt().ceil() as usize).max(2);
+                let h = 1.0 / (k - 1) as f64;
+                (0..k * k)
+                    .map(|m| Point::new((m / k) as f64 * h, (m % k) as f64 * h))
+                    .collect()
+            }
+            Layout::Cluster => (0..n)
+                .map(|_| Point::new(0.5 + 1e-6 * (next() - 0.5), 0.5 + 1e-6 * (next() - 0.5)))
+                .collect(),
+        }
+    }
 }

@@ -2,7 +2,7 @@
 //! the triangulation and the storage order of the cells.
 
 use super::Mesh;
-use crate::{ConvexPolygon, Point};
+use crate::Point;
 
 /// Cell `(x, y)` at distance `d` along the Hilbert curve of a `side × side` grid
 /// (`side` a power of two).
@@ -28,13 +28,26 @@ fn hilbert_cell(d: usize, side: usize) -> (usize, usize) {
 }
 
 impl Mesh {
-    /// Put the generators in Hilbert-curve order of a bucket grid over Q (about one
-    /// site per bucket; within a bucket in input order), as `pos`/`robot` by rank.
-    pub(super) fn order_sites(&mut self, region: &ConvexPolygon, generators: &[Point]) {
+    /// Put the generators in Hilbert-curve order of a bucket grid over their bounding
+    /// box (about one site per bucket; within a bucket in input order), as
+    /// `pos`/`robot` by rank. The generators' box, not Q's: robots launched from one
+    /// spot or lined up on a road fill the grid as well as robots spread over Q, so that
+    /// consecutive insertions stay near each other (a grid over Q would put them all in
+    /// a few buckets, in input order, and every walk would cross the cluster).
+    pub(super) fn order_sites(&mut self, generators: &[Point]) {
         let n = generators.len();
-        let (lo, hi) = region.bounding_box();
+        let (mut lo, mut hi) = (generators[0], generators[0]);
+        for p in generators {
+            lo = Point::new(lo.x.min(p.x), lo.y.min(p.y));
+            hi = Point::new(hi.x.max(p.x), hi.y.max(p.y));
+        }
+        if self.order_along_axis(generators, lo) {
+            return;
+        }
         let (w, ht) = (hi.x - lo.x, hi.y - lo.y);
         let h = (w * ht / n as f64).sqrt().max(w.max(ht) * 1e-4);
+        // All generators equal (the triangulation then reports the duplicates).
+        let h = if h > 0.0 { h } else { 1.0 };
         let nx = ((w / h).ceil() as usize).clamp(1, 1 << 12);
         let ny = ((ht / h).ceil() as usize).clamp(1, 1 << 12);
         let nb = nx * ny;
@@ -98,6 +111,70 @@ impl Mesh {
         }
     }
 }
+
+impl Mesh {
+    /// If the generators lie on a line up to a width below [`THIN`] of their length
+    /// (robots lined up on a wall or a road, collinear up to rounding), put them in
+    /// order along it (by projection on the principal axis, ties by position) and return
+    /// `true`. In any two-dimensional order, consecutive insertions would jump along the
+    /// line and each walk would cross a long chain of slivers; in order along the line
+    /// every insertion lands next to the previous one.
+    fn order_along_axis(&mut self, generators: &[Point], lo: Point) -> bool {
+        let n = generators.len() as f64;
+        let (mut mx, mut my) = (0.0, 0.0);
+        for p in generators {
+            mx += p.x - lo.x;
+            my += p.y - lo.y;
+        }
+        let (mx, my) = (mx / n, my / n);
+        let (mut sxx, mut syy, mut sxy) = (0.0, 0.0, 0.0);
+        for p in generators {
+            let (dx, dy) = (p.x - lo.x - mx, p.y - lo.y - my);
+            sxx += dx * dx;
+            syy += dy * dy;
+            sxy += dx * dy;
+        }
+        let half = 0.5 * (sxx - syy);
+        let root = (half * half + sxy * sxy).sqrt();
+        let mean = 0.5 * (sxx + syy);
+        let (major, minor) = (mean + root, mean - root);
+        if major <= 0.0 || minor > THIN * THIN * major {
+            return false;
+        }
+        // The major axis: of the two forms of the eigenvector, the better conditioned.
+        let (a, b) = ((sxy, major - sxx), (major - syy, sxy));
+        let axis = if a.0 * a.0 + a.1 * a.1 >= b.0 * b.0 + b.1 * b.1 {
+            a
+        } else {
+            b
+        };
+        self.keys.clear();
+        self.keys.extend(
+            generators
+                .iter()
+                .enumerate()
+                .map(|(i, p)| ((p.x - lo.x) * axis.0 + (p.y - lo.y) * axis.1, i)),
+        );
+        self.keys.sort_unstable_by(|&(s, i), &(t, j)| {
+            let (p, q) = (generators[i], generators[j]);
+            s.total_cmp(&t)
+                .then(p.x.total_cmp(&q.x))
+                .then(p.y.total_cmp(&q.y))
+                .then(i.cmp(&j))
+        });
+        self.pos.clear();
+        self.robot.clear();
+        for &(_, i) in &self.keys {
+            self.pos.push(generators[i]);
+            self.robot.push(i);
+        }
+        true
+    }
+}
+
+/// The relative width (minor over major standard deviation) below which the generators
+/// are inserted in order along their principal axis.
+const THIN: f64 = 1e-3;
 
 #[cfg(test)]
 mod tests {

@@ -1,13 +1,18 @@
 //! Bowyer–Watson insertion: the first triangle, the visibility walk that locates a
 //! point, and the cavity of the triangles whose circumcircles contain it.
 
-use super::predicates::{coord, in_circle, orient};
-use super::{GHOST, Mesh, NEXT, PREV, Tri, split};
+use super::predicates::{in_circle, orient};
+use super::{GHOST, Mesh, NEXT, PREV, Tri, Unusable, split};
 use crate::Point;
-use robust::incircle;
 
 impl Mesh {
-    pub(super) fn triangulate(&mut self) -> bool {
+    /// Insert every site, in rank order.
+    ///
+    /// # Errors
+    /// [`Unusable::Collinear`] when no site is off the line of the first two,
+    /// [`Unusable::Coincident`] for an exact duplicate, [`Unusable::Other`] for a walk or
+    /// cavity that does not close.
+    pub(super) fn triangulate(&mut self) -> Result<(), Unusable> {
         let n = self.pos.len();
         // A triangulated sphere with n + 1 vertices (the ghost included) has 2n - 2
         // triangles, and each insertion adds exactly two, so the final size is known.
@@ -23,8 +28,11 @@ impl Mesh {
         self.work.reserve(128);
         // The first triangle: points 0, 1 and the first point off their line.
         let (p0, p1) = (self.pos[0], self.pos[1]);
+        if p0 == p1 {
+            return Err(Unusable::Coincident(self.robot[0], self.robot[1]));
+        }
         let Some(k) = (2..n).find(|&k| orient(p0, p1, self.pos[k]) != 0.0) else {
-            return false;
+            return Err(Unusable::Collinear);
         };
         let (a, b) = if orient(p0, p1, self.pos[k]) > 0.0 {
             (0, 1)
@@ -44,12 +52,13 @@ impl Mesh {
             if r == k {
                 continue;
             }
-            match self.insert(r as u32, last) {
-                Some(t) => last = t,
-                None => return false,
-            }
+            last = self.insert(r as u32, last)?;
         }
-        self.ntri == cap
+        if self.ntri == cap {
+            Ok(())
+        } else {
+            Err(Unusable::Other)
+        }
     }
 
     /// Whether triangle `t` is in conflict with `p`: `p` strictly inside its
@@ -70,7 +79,7 @@ impl Mesh {
         // On the hull edge's line: in conflict iff inside the finite neighbour's circle.
         let (f, fk) = split(tr.twin[0]);
         let x = self.tris[f].v[PREV[fk]];
-        incircle(coord(pv), coord(pu), coord(self.pos[x as usize]), coord(p)) > 0.0
+        in_circle(pv, pu, self.pos[x as usize], p)
     }
 
     /// Locate `p` by a visibility walk from finite triangle `start`: the finite
@@ -111,13 +120,23 @@ impl Mesh {
     }
 
     /// Insert point `r` by Bowyer–Watson, starting the walk at `last`. Returns a finite
-    /// new triangle (the next walk's start), or `None` on a duplicate or a failed walk.
-    fn insert(&mut self, r: u32, last: usize) -> Option<usize> {
+    /// new triangle (the next walk's start).
+    ///
+    /// # Errors
+    /// [`Unusable::Coincident`] for an exact duplicate, [`Unusable::Other`] for a walk or
+    /// a cavity that does not close.
+    fn insert(&mut self, r: u32, last: usize) -> Result<usize, Unusable> {
         let p = self.pos[r as usize];
-        let (seed, certain) = self.locate(p, last)?;
+        let (seed, certain) = self.locate(p, last).ok_or(Unusable::Other)?;
         if !certain && !self.conflict(seed, p) {
             // `p` is a vertex of the triangle that contains it: an exact duplicate.
-            return None;
+            let twin = self.tris[seed]
+                .v
+                .into_iter()
+                .find(|&v| v != GHOST && self.pos[v as usize] == p);
+            return Err(twin.map_or(Unusable::Other, |v| {
+                Unusable::Coincident(self.robot[v as usize], self.robot[r as usize])
+            }));
         }
         // The cavity (the triangles whose circumcircle contains `p`) is a triangulated
         // polygon without interior vertices, so its dual graph is a tree: a depth-first
@@ -138,7 +157,7 @@ impl Mesh {
             let (u, ku) = split(o);
             if self.conflict(u, p) {
                 if self.cavity.len() > self.ntri {
-                    return None;
+                    return Err(Unusable::Other);
                 }
                 self.cavity.push(u as u32);
                 self.work.push((u as u32, NEXT[ku] as u8));
@@ -149,14 +168,14 @@ impl Mesh {
         }
         // A disk of k triangles has k + 2 boundary edges.
         if self.boundary.len() != self.cavity.len() + 2 {
-            return None;
+            return Err(Unusable::Other);
         }
         let ghost_slot = self.pos.len();
         let key = |v: u32| if v == GHOST { ghost_slot } else { v as usize };
         let mut finite = None;
         // The cavity's slots, then two new ones.
         if self.ntri + 2 > self.tris.len() {
-            return None;
+            return Err(Unusable::Other);
         }
         self.cavity.push(self.ntri as u32);
         self.cavity.push(self.ntri as u32 + 1);
@@ -191,6 +210,6 @@ impl Mesh {
             self.tris[t1].twin[k1] = pb;
             self.tris[t2].twin[k2] = bp;
         }
-        finite
+        finite.ok_or(Unusable::Other)
     }
 }

@@ -17,14 +17,15 @@
 //! every vertex's fan is a closed cycle. All buffers are reused: once warm, a rebuild
 //! allocates nothing.
 //!
-//! Anything unexpected makes [`Mesh::build`] return `false` and the caller use the
-//! bucket-grid route, which also produces the documented errors: fewer than three
-//! points, all collinear, exact duplicates, two generators closer than the coincidence
-//! tolerance (the closest pair of points is a Delaunay edge, so checking every edge
-//! tells whether there is such a pair; the grid route then names the pair exactly as it
-//! always has), and, as a safety net, a walk or a cavity that does not close, or a
-//! triangle that is not certainly counter-clockwise.
+//! When the triangulation cannot be used, [`Mesh::build`] says why ([`Unusable`]): all
+//! generators on one line (the caller then takes the collinear route), two generators
+//! closer than the coincidence tolerance or equal (the closest pair of points is a
+//! Delaunay edge, so checking every edge finds such a pair; an exact duplicate is met
+//! when it is inserted), and, as a safety net, a walk or a cavity that does not close,
+//! or a triangle that is not certainly counter-clockwise (the caller then takes the
+//! bucket-grid route).
 
+mod exact;
 mod hilbert;
 mod insertion;
 mod predicates;
@@ -33,6 +34,28 @@ mod tests;
 
 use crate::{ConvexPolygon, HalfPlane, Point, Vector};
 use predicates::{circumcentre_checked, orient};
+use rayon::prelude::*;
+
+/// Below this many triangles the per-triangle passes run on the calling thread: a
+/// parallel call costs a few microseconds of scheduling, more than such a pass.
+const PARALLEL_MIN_TRIANGLES: usize = 4096;
+
+/// Triangles per parallel task of the per-triangle passes (fixed, so that the work is
+/// split the same way whatever the thread count).
+const TRIANGLES_PER_TASK: usize = 2048;
+
+/// Why the triangulation cannot be used.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Unusable {
+    /// Every generator lies on one line (exactly, by the exact orientation test).
+    Collinear,
+    /// These two generators (input indices) are equal or closer than the coincidence
+    /// distance.
+    Coincident(usize, usize),
+    /// Fewer than three generators, or the safety net (a walk or a cavity that does not
+    /// close, a triangle that is not certainly counter-clockwise).
+    Other,
+}
 
 /// The vertex at infinity that closes the hull.
 pub(crate) const GHOST: u32 = u32::MAX;
@@ -119,6 +142,8 @@ pub(crate) struct Mesh {
     curve_shape: (usize, usize),
     curve_rank: Vec<u32>,
     count: Vec<u32>,
+    /// Projections on the principal axis of thin inputs, with their generator.
+    keys: Vec<(f64, usize)>,
     /// Number of triangles in use (the arrays are sized for the final count).
     ntri: usize,
     // Insertion scratch: the cavity's triangles, its boundary edges, the search's work
@@ -143,29 +168,30 @@ impl Mesh {
         }
     }
 
-    /// Triangulate `generators` and compute the circumcentres. Returns `false` when the
-    /// fast route cannot be used (see the module documentation); `coincident` is the
+    /// Triangulate `generators` and compute the circumcentres; `coincident` is the
     /// absolute coincidence distance. [`Mesh::set_region`] must have been called.
+    ///
+    /// # Errors
+    /// Why the fast route cannot be used (see the module documentation).
     pub(crate) fn build(
         &mut self,
         region: &ConvexPolygon,
         generators: &[Point],
         coincident: f64,
-    ) -> bool {
+    ) -> Result<(), Unusable> {
         let n = generators.len();
         if n < 3 || n >= (u32::MAX / 8) as usize {
-            return false;
+            return Err(Unusable::Other);
         }
-        self.order_sites(region, generators);
-        if !self.triangulate() {
-            return false;
-        }
+        self.order_sites(generators);
+        self.triangulate()?;
         self.finish(region, coincident)
     }
 
-    /// Circumcentres, validity and coincidence checks, and each vertex's outgoing
+    /// Circumcentres, validity and coincidence checks (in parallel over fixed runs of
+    /// triangles: each centre depends on its triangle only), and each vertex's outgoing
     /// halfedge.
-    fn finish(&mut self, region: &ConvexPolygon, coincident: f64) -> bool {
+    fn finish(&mut self, region: &ConvexPolygon, coincident: f64) -> Result<(), Unusable> {
         let n = self.pos.len();
         let tol = region.boundary_tolerance();
         let (lo, hi) = region.bounding_box();
@@ -176,45 +202,82 @@ impl Mesh {
         );
         let coincident2 = coincident * coincident;
         let ntri = self.ntri;
-        self.centres.clear();
+        self.centres.resize(ntri, Centre::default());
+        let (tris, pos, planes) = (&self.tris[..ntri], &self.pos, &self.planes);
+        // The first triangle (by index) that fails a check, in a run starting at `t0`.
+        let run = |t0: usize, tris: &[Tri], centres: &mut [Centre]| -> Option<usize> {
+            let mut failed = None;
+            for (dt, (tr, slot)) in tris.iter().zip(centres).enumerate() {
+                let [ia, ib, ic] = tr.v;
+                if ic == GHOST {
+                    *slot = Centre::default();
+                    continue;
+                }
+                let (a, b, c) = (pos[ia as usize], pos[ib as usize], pos[ic as usize]);
+                let (point, shortest2, ccw) = circumcentre_checked(a, b, c);
+                // Counter-clockwise by construction (exact predicates), checked as a
+                // guard; every finite edge is an edge of a finite triangle, so the
+                // shortest edges find every coincident pair.
+                if (!ccw && orient(a, b, c) <= 0.0) || shortest2 <= coincident2 {
+                    failed = failed.or(Some(t0 + dt));
+                }
+                let mut outside = 0u32;
+                for (k, pl) in planes.iter().enumerate() {
+                    outside |= u32::from(pl.value(point) >= -tol) << (k & 31);
+                }
+                if outside != 0 && planes.len() > 32 {
+                    outside = u32::MAX;
+                }
+                let near = point.x >= lo.x && point.x <= hi.x && point.y >= lo.y && point.y <= hi.y;
+                *slot = Centre {
+                    point,
+                    outside,
+                    near,
+                };
+            }
+            failed
+        };
+        let failed = if ntri < PARALLEL_MIN_TRIANGLES {
+            run(0, tris, &mut self.centres)
+        } else {
+            tris.par_chunks(TRIANGLES_PER_TASK)
+                .zip(self.centres.par_chunks_mut(TRIANGLES_PER_TASK))
+                .enumerate()
+                .filter_map(|(c, (t, out))| run(c * TRIANGLES_PER_TASK, t, out))
+                .min()
+        };
+        if let Some(t) = failed {
+            return Err(self.why_failed(t, coincident2));
+        }
         self.out.clear();
         self.out.resize(n, u32::MAX);
-        let (tris, pos, out, centres) = (&self.tris, &self.pos, &mut self.out, &mut self.centres);
-        for (t, tr) in tris[..ntri].iter().enumerate() {
+        for (t, tr) in self.tris[..ntri].iter().enumerate() {
             let e = 4 * t as u32;
             let [ia, ib, ic] = tr.v;
-            out[ia as usize] = e;
-            out[ib as usize] = e + 1;
-            if ic == GHOST {
-                centres.push(Centre::default());
-                continue;
+            self.out[ia as usize] = e;
+            self.out[ib as usize] = e + 1;
+            if ic != GHOST {
+                self.out[ic as usize] = e + 2;
             }
-            out[ic as usize] = e + 2;
-            let (a, b, c) = (pos[ia as usize], pos[ib as usize], pos[ic as usize]);
-            let (point, shortest2, ccw) = circumcentre_checked(a, b, c);
-            // Counter-clockwise by construction (exact predicates); checked as a guard.
-            if !ccw && orient(a, b, c) <= 0.0 {
-                return false;
-            }
-            // Every finite edge is an edge of a finite triangle.
-            if shortest2 <= coincident2 {
-                return false;
-            }
-            let mut outside = 0u32;
-            for (k, pl) in self.planes.iter().enumerate() {
-                outside |= u32::from(pl.value(point) >= -tol) << (k & 31);
-            }
-            if outside != 0 && self.planes.len() > 32 {
-                outside = u32::MAX;
-            }
-            let near = point.x >= lo.x && point.x <= hi.x && point.y >= lo.y && point.y <= hi.y;
-            centres.push(Centre {
-                point,
-                outside,
-                near,
-            });
         }
-        self.out.iter().all(|&e| e != u32::MAX)
+        if self.out.iter().all(|&e| e != u32::MAX) {
+            Ok(())
+        } else {
+            Err(Unusable::Other)
+        }
+    }
+
+    /// Why finite triangle `t` failed the checks of [`Mesh::finish`].
+    #[cold]
+    fn why_failed(&self, t: usize, coincident2: f64) -> Unusable {
+        let v = self.tris[t].v.map(|r| r as usize);
+        for k in 0..3 {
+            let (a, b) = (v[k], v[NEXT[k]]);
+            if (self.pos[a] - self.pos[b]).norm_squared() <= coincident2 {
+                return Unusable::Coincident(self.robot[a], self.robot[b]);
+            }
+        }
+        Unusable::Other
     }
 
     /// Walk the triangles around vertex `r` counter-clockwise from its outgoing

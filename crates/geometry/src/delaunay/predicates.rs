@@ -1,6 +1,8 @@
-//! Exact geometric predicates (Shewchuk's, through `robust`, behind floating-point
-//! filters) and the order-free circumcentre.
+//! Exact geometric predicates behind floating-point filters (Shewchuk's filters; then
+//! integer arithmetic where the coordinates allow it, [`super::exact`], else Shewchuk's
+//! adaptive tests through `robust`) and the order-free circumcentre.
 
+use super::exact::{incircle_sign, orient_sign};
 use crate::Point;
 use robust::{Coord, incircle, orient2d};
 
@@ -9,9 +11,10 @@ pub(super) fn coord(p: Point) -> Coord<f64> {
     Coord { x: p.x, y: p.y }
 }
 
-/// Exact orientation: positive if `c` is left of `a -> b`. Shewchuk's filter first
-/// (tested on the magnitude, a predictable branch, not on the sign), then the exact
-/// adaptive test.
+/// Exact orientation: positive if `c` is left of `a -> b` (only the sign is meaningful).
+/// Shewchuk's filter first (tested on the magnitude, a predictable branch, not on the
+/// sign), then the exact integer test, or the exact adaptive one where the coordinates
+/// span too many bits for it.
 #[inline]
 pub(super) fn orient(a: Point, b: Point, c: Point) -> f64 {
     const CCW_BOUND: f64 = (3.0 + 16.0 * f64::EPSILON * 0.5) * f64::EPSILON * 0.5;
@@ -21,13 +24,15 @@ pub(super) fn orient(a: Point, b: Point, c: Point) -> f64 {
     if det.abs() > CCW_BOUND * (left.abs() + right.abs()) {
         det
     } else {
-        orient2d(coord(a), coord(b), coord(c))
+        orient_sign([a.x, a.y], [b.x, b.y], [c.x, c.y])
+            .map_or_else(|| orient2d(coord(a), coord(b), coord(c)), f64::from)
     }
 }
 
 /// Whether `d` is strictly inside the circle through the counter-clockwise `a, b, c`:
-/// Shewchuk's floating-point filter (the bound of `robust::incircle`), and the exact
-/// adaptive test only when the filter cannot decide.
+/// Shewchuk's floating-point filter (the bound of `robust::incircle`), and an exact test
+/// only when the filter cannot decide: in integers where the coordinates allow it (the
+/// degenerate inputs: lattices, circles, lines), else Shewchuk's adaptive one.
 #[inline]
 pub(super) fn in_circle(a: Point, b: Point, c: Point, d: Point) -> bool {
     const ICC_ERRBOUND_A: f64 = (10.0 + 96.0 * f64::EPSILON * 0.5) * f64::EPSILON * 0.5;
@@ -47,7 +52,16 @@ pub(super) fn in_circle(a: Point, b: Point, c: Point, d: Point) -> bool {
     if det.abs() > ICC_ERRBOUND_A * permanent {
         det > 0.0
     } else {
-        incircle(coord(a), coord(b), coord(c), coord(d)) > 0.0
+        in_circle_exact(a, b, c, d)
+    }
+}
+
+/// The exact in-circle test, for when the filter failed (kept out of line: rare).
+#[inline(never)]
+fn in_circle_exact(a: Point, b: Point, c: Point, d: Point) -> bool {
+    match incircle_sign([a.x, a.y], [b.x, b.y], [c.x, c.y], [d.x, d.y]) {
+        Some(s) => s > 0,
+        None => incircle(coord(a), coord(b), coord(c), coord(d)) > 0.0,
     }
 }
 

@@ -22,7 +22,7 @@ fn check_mesh(pts: &[Point]) {
     let q = ConvexPolygon::unit_square();
     let mut mesh = Mesh::default();
     mesh.set_region(&q);
-    assert!(mesh.build(&q, pts, 1e-12));
+    assert_eq!(mesh.build(&q, pts, 1e-12), Ok(()));
     let ntri = mesh.tris.len();
     // Euler: a triangulated sphere with n + 1 vertices has 2(n + 1) - 4 triangles.
     assert_eq!(ntri, 2 * (pts.len() + 1) - 4);
@@ -105,14 +105,62 @@ fn degenerate_points_give_a_delaunay_mesh() {
     let mut pts: Vec<Point> = (0..20).map(|k| Point::new(0.05 * k as f64, 0.5)).collect();
     pts.push(Point::new(0.3, 0.9));
     check_mesh(&pts);
+    // A lattice of rounded coordinates (i / 10: cocircular up to rounding, decided by the
+    // exact predicates), points on a slanted line and on a circle (collinear and
+    // cocircular up to rounding), a line with 1e-12 jitter (inserted along its axis), a
+    // cluster of side 1e-6, the exact integer points of a circle and its centre.
+    let lattice: Vec<Point> = (0..121)
+        .map(|m| Point::new((m / 11) as f64 / 10.0, (m % 11) as f64 / 10.0))
+        .collect();
+    check_mesh(&lattice);
+    let slanted: Vec<Point> = (0..150)
+        .map(|k| Point::new(0.1 + 0.8 * k as f64 / 149.0, 0.2 + 0.55 * k as f64 / 149.0))
+        .collect();
+    check_mesh(&slanted);
+    let circle: Vec<Point> = (0..150)
+        .map(|k| {
+            let a = std::f64::consts::TAU * k as f64 / 150.0;
+            Point::new(0.5 + 0.4 * a.cos(), 0.5 + 0.4 * a.sin())
+        })
+        .collect();
+    check_mesh(&circle);
+    let jitter = pseudo_random(150, 11);
+    let jittered: Vec<Point> = (0..150)
+        .map(|k| Point::new(k as f64 / 150.0, 0.5 + 1e-12 * (jitter[k].x - 0.5)))
+        .collect();
+    check_mesh(&jittered);
+    let cluster: Vec<Point> = pseudo_random(150, 12)
+        .iter()
+        .map(|p| Point::new(0.5 + 1e-6 * p.x, 0.5 + 1e-6 * p.y))
+        .collect();
+    check_mesh(&cluster);
+    let mut pythagorean: Vec<Point> = Vec::new();
+    for x in -25i32..=25 {
+        for y in -25i32..=25 {
+            if x * x + y * y == 625 {
+                pythagorean.push(Point::new(
+                    0.5 + f64::from(x) / 64.0,
+                    0.5 + f64::from(y) / 64.0,
+                ));
+            }
+        }
+    }
+    pythagorean.push(Point::new(0.5, 0.5));
+    check_mesh(&pythagorean);
     // All collinear, and exact duplicates: no mesh.
     let mut mesh = Mesh::default();
     mesh.set_region(&ConvexPolygon::unit_square());
     let line: Vec<Point> = (0..5)
         .map(|k| Point::new(0.1 * k as f64, 0.2 * k as f64))
         .collect();
-    assert!(!mesh.build(&ConvexPolygon::unit_square(), &line, 1e-12));
+    assert_eq!(
+        mesh.build(&ConvexPolygon::unit_square(), &line, 1e-12),
+        Err(Unusable::Collinear)
+    );
     let mut dup = pseudo_random(30, 9);
     dup.push(dup[7]);
-    assert!(!mesh.build(&ConvexPolygon::unit_square(), &dup, 1e-12));
+    assert_eq!(
+        mesh.build(&ConvexPolygon::unit_square(), &dup, 1e-12),
+        Err(Unusable::Coincident(7, 30))
+    );
 }

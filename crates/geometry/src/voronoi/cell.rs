@@ -77,14 +77,20 @@ impl CellWorkspace {
                 .map(|(slot, c)| (c.0.to_bits() & !mask) | slot as u64),
         );
         let keys = &mut self.keys;
-        for k in 1..keys.len() {
-            let item = keys[k];
-            let mut m = k;
-            while m > 0 && item < keys[m - 1] {
-                keys[m] = keys[m - 1];
-                m -= 1;
+        if keys.len() > SMALL_SORT {
+            // Many candidates (a robot that heard from a crowd, a high-degree site):
+            // O(k log k), in place. The keys are distinct, so any sort gives one order.
+            keys.sort_unstable();
+        } else {
+            for k in 1..keys.len() {
+                let item = keys[k];
+                let mut m = k;
+                while m > 0 && item < keys[m - 1] {
+                    keys[m] = keys[m - 1];
+                    m -= 1;
+                }
+                keys[m] = item;
             }
-            keys[m] = item;
         }
         let coincident2 = coincident * coincident;
         for k in 0..self.keys.len() {
@@ -107,7 +113,7 @@ impl CellWorkspace {
 
     /// Clip by the bisector of `p` and generator `j` at `q`.
     #[inline]
-    fn cut(&mut self, p: Point, q: Point, j: usize, merge: f64) {
+    pub(super) fn cut(&mut self, p: Point, q: Point, j: usize, merge: f64) {
         let plane = HalfPlane::bisector(p, q);
         if clip_convex(
             &self.vertices,
@@ -148,14 +154,27 @@ impl CellWorkspace {
     /// Coincident candidates have been ruled out by the caller.
     pub(super) fn clip_neighbors(&mut self, p: Point, merge: f64) {
         let c = &mut self.candidates;
-        for k in 1..c.len() {
-            let item = c[k];
-            let mut m = k;
-            while m > 0 && candidate_before(&item, &c[m - 1]) {
-                c[m] = c[m - 1];
-                m -= 1;
+        if c.len() > SMALL_SORT {
+            // A site of high Delaunay degree (the centre of cocircular sites): O(d log d),
+            // in place; (distance², x, y) is a total order on distinct sites, so any sort
+            // gives one order.
+            c.sort_unstable_by(|a, b| {
+                if candidate_before(a, b) {
+                    std::cmp::Ordering::Less
+                } else {
+                    std::cmp::Ordering::Greater
+                }
+            });
+        } else {
+            for k in 1..c.len() {
+                let item = c[k];
+                let mut m = k;
+                while m > 0 && candidate_before(&item, &c[m - 1]) {
+                    c[m] = c[m - 1];
+                    m -= 1;
+                }
+                c[m] = item;
             }
-            c[m] = item;
         }
         for k in 0..self.candidates.len() {
             let (d2, q, j) = self.candidates[k];
@@ -172,6 +191,11 @@ impl CellWorkspace {
         2.0 * self.radius2.sqrt()
     }
 }
+
+/// Lists up to this long are sorted by insertion (short, and mostly in order); longer
+/// ones by the standard library's in-place unstable sort, so that a site of degree d
+/// costs O(d log d), not O(d²).
+pub(super) const SMALL_SORT: usize = 32;
 
 /// Whether candidate `a` sorts before `b`: by distance², then position.
 #[inline]

@@ -2,6 +2,7 @@
 //! contact with the boundary of Q, and the small sort the neighbour lists use.
 
 use super::EdgeSource;
+use super::cell::SMALL_SORT;
 use crate::Point;
 
 pub(super) fn edge_length2(vertices: &[Point], k: usize) -> f64 {
@@ -47,7 +48,8 @@ pub(super) fn neighbors_of(
 /// a half-plane contributes one edge to a convex cell). Up to eight entries are padded to
 /// eight and sorted by a fixed network of branch-free compare-exchanges: the order of
 /// neighbour indices is random, so a comparison sort's branches would mispredict about
-/// once per entry. Longer lists by insertion.
+/// once per entry. Longer lists by insertion, or by the standard library's in-place
+/// sort above [`SMALL_SORT`] entries.
 pub(super) fn sort_neighbors(out: &mut Vec<usize>, start: usize) {
     let n = out.len() - start;
     let mut dup = false;
@@ -100,14 +102,18 @@ pub(super) fn sort_neighbors(out: &mut Vec<usize>, start: usize) {
         out.truncate(start + n);
     } else {
         let list = &mut out[start..];
-        for k in 1..n {
-            let item = list[k];
-            let mut m = k;
-            while m > 0 && item < list[m - 1] {
-                list[m] = list[m - 1];
-                m -= 1;
+        if n > SMALL_SORT {
+            list.sort_unstable();
+        } else {
+            for k in 1..n {
+                let item = list[k];
+                let mut m = k;
+                while m > 0 && item < list[m - 1] {
+                    list[m] = list[m - 1];
+                    m -= 1;
+                }
+                list[m] = item;
             }
-            list[m] = item;
         }
         dup = list.windows(2).any(|w| w[0] == w[1]);
     }

@@ -1,8 +1,7 @@
 //! The bucket-grid route of the partition: every cell is Q clipped by the sites within
 //! its security radius, found ring by ring in a uniform grid of buckets.
 
-use super::edges::{neighbors_of, touches_boundary};
-use super::partition::{Slot, VoronoiPartition};
+use super::partition::VoronoiPartition;
 use crate::{ConvexPolygon, GeometryError, Point};
 
 /// Uniform bucket grid over the region's bounding box.
@@ -190,20 +189,23 @@ impl Grid {
 
 impl VoronoiPartition {
     /// The bucket-grid route: every cell is Q clipped by the sites within its security
-    /// radius, found ring by ring.
-    pub(super) fn compute_from_grid(
+    /// radius, found ring by ring. One block, in bucket order.
+    pub(super) fn cells_from_grid(
         &mut self,
         region: &ConvexPolygon,
         coincident: f64,
         merge: f64,
         edge_tol: f64,
     ) -> Result<(), GeometryError> {
+        let n = self.generators.len();
+        self.use_blocks(1, n, region.vertices().len());
         self.grid.build(region, &self.generators);
         self.grid.sort_buckets();
         let grid = &self.grid;
-        let ws = &mut self.work;
+        let block = &mut self.blocks[0];
         // Sites in bucket order: neighbouring sites' buckets stay in cache.
         for &(p, i) in &grid.items {
+            let ws = &mut block.work;
             ws.reset(region, p);
             let (bx, by) = grid.bucket_of(p);
             // Rings 0 and 1 together first, then one ring at a time, each filtered by
@@ -217,24 +219,7 @@ impl VoronoiPartition {
                 grid.queue_ring(p, bx, by, r, 4.0 * ws.radius2, i, &mut ws.candidates);
                 ws.clip_candidates(i, p, coincident, merge)?;
             }
-            let start = self.vertices.len();
-            self.vertices.extend_from_slice(&ws.vertices);
-            self.sources.extend_from_slice(&ws.sources);
-            let nstart = self.neighbors.len();
-            neighbors_of(
-                &ws.vertices,
-                &ws.sources,
-                edge_tol,
-                &mut self.neighbors,
-                None,
-            );
-            self.slot_of[i] = self.slots.len();
-            self.slots.push(Slot {
-                robot: i,
-                cell: (start, self.vertices.len()),
-                nbr: (nstart, self.neighbors.len()),
-                touches_boundary: touches_boundary(&ws.vertices, &ws.sources, edge_tol),
-            });
+            block.push_workspace_cell(i, edge_tol, false);
         }
         Ok(())
     }

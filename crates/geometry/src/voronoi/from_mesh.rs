@@ -3,11 +3,31 @@
 //! neither is certainly exact.
 
 use super::EdgeSource;
+use super::block::CellBlock;
 use super::cell::CellWorkspace;
-use super::edges::{neighbors_of, touches_boundary};
-use super::partition::{Slot, VoronoiPartition};
+use super::partition::VoronoiPartition;
 use crate::delaunay::{Fan, Mesh};
 use crate::{ConvexPolygon, Point, Vector};
+use rayon::prelude::*;
+use std::ops::Range;
+
+/// Sites per block of the Delaunay route's cell pass (fixed, so that blocks, and with
+/// them every result, are the same whatever the thread count).
+const SITES_PER_BLOCK: usize = 512;
+
+/// Below this many blocks the cell pass runs on the calling thread (a parallel call
+/// costs a few microseconds of scheduling).
+const PARALLEL_MIN_BLOCKS: usize = 4;
+
+/// What every cell of the Delaunay route is computed from.
+struct MeshCells<'a> {
+    mesh: &'a Mesh,
+    region: &'a ConvexPolygon,
+    /// The vertex merge distance, and its square.
+    merge: f64,
+    merge2: f64,
+    edge_tol: f64,
+}
 
 /// The edge label of the truncating chord of [`hull_fan`] (never a real edge of Q).
 const CHORD: EdgeSource = EdgeSource::Boundary(usize::MAX);
@@ -19,17 +39,20 @@ const CHORD: EdgeSource = EdgeSource::Boundary(usize::MAX);
 /// the polygon convex and Q entirely on the inner side of the chord; otherwise (and if
 /// anything of the chord survived) `false`, and the caller clips Q by the bisectors.
 /// The cell is left in `ws.vertices`/`ws.sources`.
-#[allow(clippy::too_many_arguments)]
 fn hull_fan(
+    cx: &MeshCells<'_>,
     ring: &[(Point, usize)],
     fan: &Fan,
     p: Point,
-    mesh: &Mesh,
-    region: &ConvexPolygon,
-    merge2: f64,
-    merge: f64,
     ws: &mut CellWorkspace,
 ) -> bool {
+    let MeshCells {
+        mesh,
+        region,
+        merge,
+        merge2,
+        ..
+    } = *cx;
     let m = ring.len();
     let g = fan.ghost_at;
     if g >= m || m < 2 {
@@ -149,47 +172,30 @@ fn emit_fan(
     true
 }
 
-impl VoronoiPartition {
-    /// The Delaunay route (see [`crate::delaunay`]). A site's cell is
-    /// - interior, every circumcentre inside Q: the fan of its circumcentres;
-    /// - interior, every circumcentre within `scale` of Q's bounding box (so accurate):
-    ///   the fan clipped by Q's edges;
-    /// - otherwise (on the hull, or a sliver's far circumcentre): Q clipped by the
-    ///   bisectors of its Delaunay neighbours.
-    ///
-    /// Sites are taken in rank (Hilbert) order, so that consecutive sites, their
-    /// triangles and their cells are near each other in memory. Returns `false` (output
-    /// incomplete) if the mesh turns out inconsistent.
-    pub(super) fn compute_from_mesh(
-        &mut self,
-        region: &ConvexPolygon,
-        merge: f64,
-        edge_tol: f64,
-    ) -> bool {
-        let n = self.generators.len();
-        let mesh = &self.mesh;
-        let ws = &mut self.work;
-        let ring = &mut self.ring;
+impl MeshCells<'_> {
+    /// The cells of the sites of ranks `ranks` into `block`, in rank order. Returns
+    /// `false` if the mesh turns out inconsistent.
+    fn block(&self, block: &mut CellBlock, ranks: Range<usize>) -> bool {
+        let (mesh, merge, merge2) = (self.mesh, self.merge, self.merge2);
         let limit = mesh.centres.len();
-        let merge2 = merge * merge;
-        for r in 0..n {
+        for r in ranks {
             let (p, i) = (mesh.pos[r], mesh.robot[r]);
-            ring.clear();
-            let Some(fan) = mesh.fan(r, ring, limit) else {
+            block.ring.clear();
+            let Some(fan) = mesh.fan(r, &mut block.ring, limit) else {
                 return false;
             };
-            let start = self.vertices.len();
+            let CellBlock {
+                vertices,
+                sources,
+                work: ws,
+                ring,
+                ..
+            } = block;
+            let start = vertices.len();
             let mut done = false;
             let mut touches = true;
             if !fan.on_hull && fan.outside == 0 {
-                done = emit_fan(
-                    ring,
-                    fan.smallest,
-                    &mesh.robot,
-                    merge2,
-                    &mut self.vertices,
-                    &mut self.sources,
-                );
+                done = emit_fan(ring, fan.smallest, &mesh.robot, merge2, vertices, sources);
                 touches = !done;
             } else if !fan.on_hull && fan.all_near {
                 ws.vertices.clear();
@@ -209,47 +215,77 @@ impl VoronoiPartition {
                         }
                     }
                     if ws.vertices.len() >= 3 {
-                        self.vertices.extend_from_slice(&ws.vertices);
-                        self.sources.extend_from_slice(&ws.sources);
+                        vertices.extend_from_slice(&ws.vertices);
+                        sources.extend_from_slice(&ws.sources);
                         done = true;
                     }
                 }
             }
             if !done && fan.on_hull && fan.all_near {
-                done = hull_fan(ring, &fan, p, mesh, region, merge2, merge, ws);
+                done = hull_fan(self, ring, &fan, p, ws);
                 if done {
-                    self.vertices.extend_from_slice(&ws.vertices);
-                    self.sources.extend_from_slice(&ws.sources);
+                    vertices.extend_from_slice(&ws.vertices);
+                    sources.extend_from_slice(&ws.sources);
                 }
             }
             if !done {
-                ws.reset(region, p);
+                ws.reset(self.region, p);
                 for &(_, rj) in ring.iter() {
                     let q = mesh.pos[rj];
                     ws.candidates
                         .push(((q - p).norm_squared(), q, mesh.robot[rj]));
                 }
                 ws.clip_neighbors(p, merge);
-                self.vertices.extend_from_slice(&ws.vertices);
-                self.sources.extend_from_slice(&ws.sources);
+                vertices.extend_from_slice(&ws.vertices);
+                sources.extend_from_slice(&ws.sources);
             }
-            let (vs, ss) = (&self.vertices[start..], &self.sources[start..]);
-            let nstart = self.neighbors.len();
-            neighbors_of(
-                vs,
-                ss,
-                edge_tol,
-                &mut self.neighbors,
-                Some((i, &mut self.short)),
-            );
-            self.slot_of[i] = self.slots.len();
-            self.slots.push(Slot {
-                robot: i,
-                cell: (start, self.vertices.len()),
-                nbr: (nstart, self.neighbors.len()),
-                touches_boundary: touches && touches_boundary(vs, ss, edge_tol),
-            });
+            block.finish_cell(i, start, self.edge_tol, true, touches);
         }
         true
+    }
+}
+
+impl VoronoiPartition {
+    /// The Delaunay route (see [`crate::delaunay`]). A site's cell is
+    /// - interior, every circumcentre inside Q: the fan of its circumcentres;
+    /// - interior, every circumcentre within `scale` of Q's bounding box (so accurate):
+    ///   the fan clipped by Q's edges;
+    /// - otherwise (on the hull, or a sliver's far circumcentre): Q clipped by the
+    ///   bisectors of its Delaunay neighbours.
+    ///
+    /// Sites are taken in rank (Hilbert) order, in blocks of [`SITES_PER_BLOCK`]
+    /// consecutive ranks, so that consecutive sites, their triangles and their cells are
+    /// near each other in memory; blocks are computed in parallel (each cell depends on
+    /// the mesh only). Returns `false` (output incomplete) if the mesh turns out
+    /// inconsistent.
+    pub(super) fn cells_from_mesh(
+        &mut self,
+        region: &ConvexPolygon,
+        merge: f64,
+        edge_tol: f64,
+    ) -> bool {
+        let n = self.generators.len();
+        let blocks = n.div_ceil(SITES_PER_BLOCK);
+        self.use_blocks(blocks, SITES_PER_BLOCK.min(n), region.vertices().len());
+        let cx = MeshCells {
+            mesh: &self.mesh,
+            region,
+            merge,
+            merge2: merge * merge,
+            edge_tol,
+        };
+        let ranks = |c: usize| c * SITES_PER_BLOCK..((c + 1) * SITES_PER_BLOCK).min(n);
+        let blocks = &mut self.blocks[..blocks];
+        if blocks.len() < PARALLEL_MIN_BLOCKS {
+            blocks
+                .iter_mut()
+                .enumerate()
+                .all(|(c, block)| cx.block(block, ranks(c)))
+        } else {
+            blocks
+                .par_iter_mut()
+                .enumerate()
+                .all(|(c, block)| cx.block(block, ranks(c)))
+        }
     }
 }

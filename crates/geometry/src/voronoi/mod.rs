@@ -22,9 +22,11 @@
 //! uniform bucket grid (about two generators per bucket), expected O(n) after an O(n)
 //! bucket sort, which also produces the errors.
 
+mod block;
 mod cell;
 mod edges;
 mod from_grid;
+mod from_line;
 mod from_mesh;
 mod partition;
 

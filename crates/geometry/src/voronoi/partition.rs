@@ -2,10 +2,11 @@
 //! relation made symmetric, and the accessors.
 
 use super::EdgeSource;
-use super::cell::{CellWorkspace, check_generator};
-use super::edges::{edge_length2, sort_neighbors};
+use super::block::{CellBlock, Slot};
+use super::cell::check_generator;
+use super::edges::edge_length2;
 use super::from_grid::Grid;
-use crate::delaunay::Mesh;
+use crate::delaunay::{Mesh, Unusable};
 use crate::polygon::PolygonView;
 use crate::{ConvexPolygon, GeometryError, Point};
 
@@ -49,34 +50,20 @@ use crate::{ConvexPolygon, GeometryError, Point};
 #[derive(Debug, Default, Clone)]
 pub struct VoronoiPartition {
     pub(super) generators: Vec<Point>,
-    pub(super) vertices: Vec<Point>,
-    pub(super) sources: Vec<EdgeSource>,
-    /// Cell i is `slots[slot_of[i]]`: cells are stored in the order they were computed
-    /// (Hilbert or bucket order), so that the passes over them, and over neighbouring
-    /// cells, run through nearby memory.
-    pub(super) slots: Vec<Slot>,
-    pub(super) slot_of: Vec<usize>,
-    pub(super) neighbors: Vec<usize>,
+    /// The cells, in blocks of consecutive cells (Hilbert rank order for the Delaunay
+    /// route, bucket or line order for the others), so that the passes over them, and
+    /// over neighbouring cells, run through nearby memory; `blocks[..used]` hold the
+    /// current ones (the rest keep their memory for later).
+    pub(super) blocks: Vec<CellBlock>,
+    pub(super) used: usize,
+    /// Cell i is `blocks[slot_of[i].0].slots[slot_of[i].1]`.
+    pub(super) slot_of: Vec<(u32, u32)>,
     pub(super) grid: Grid,
-    pub(super) work: CellWorkspace,
     pub(super) mesh: Mesh,
-    pub(super) ring: Vec<(Point, usize)>,
-    /// Pairs (i, j) where cell i's edge with j is between one and two edge tolerances
-    /// long (the Delaunay route's candidates for an asymmetric neighbour relation).
-    pub(super) short: Vec<(usize, usize)>,
-    /// Neighbour pairs (a, b) to add (b to a's list), and the buffer the lists are
-    /// rebuilt in.
-    pub(super) missing: Vec<(usize, usize)>,
-    pub(super) rebuilt: Vec<usize>,
-}
-
-/// Where one cell's data is: `vertices[cell.0..cell.1]`, `neighbors[nbr.0..nbr.1]`.
-#[derive(Debug, Default, Clone, Copy)]
-pub(super) struct Slot {
-    pub(super) robot: usize,
-    pub(super) cell: (usize, usize),
-    pub(super) nbr: (usize, usize),
-    pub(super) touches_boundary: bool,
+    /// The generators in order along their line (the collinear route).
+    pub(super) line: Vec<(Point, usize)>,
+    /// Neighbour pairs to add, as (block, slot, neighbour), sorted before use.
+    pub(super) missing: Vec<(u32, u32, usize)>,
 }
 
 /// Below this many generators the bucket-grid route is used: the triangulation's fixed
@@ -115,11 +102,23 @@ impl VoronoiPartition {
 
     fn clear(&mut self) {
         self.generators.clear();
-        self.vertices.clear();
-        self.sources.clear();
-        self.slots.clear();
         self.slot_of.clear();
-        self.neighbors.clear();
+        for block in &mut self.blocks[..self.used] {
+            block.reset(0, 0);
+        }
+        self.used = 0;
+    }
+
+    /// `used` blocks, the first `used` of them reset for `sites_per_block` cells each in
+    /// a region of `k` edges.
+    pub(super) fn use_blocks(&mut self, used: usize, sites_per_block: usize, k: usize) {
+        if self.blocks.len() < used {
+            self.blocks.resize_with(used, CellBlock::default);
+        }
+        for block in &mut self.blocks[..used] {
+            block.reset(sites_per_block, k);
+        }
+        self.used = used;
     }
 
     fn compute(
@@ -149,46 +148,63 @@ impl VoronoiPartition {
         );
         self.generators.extend_from_slice(generators);
         let n = generators.len();
-        self.slot_of.resize(n, 0);
-        // Capacity for every output: a bounded cell has at most (its Voronoi degree +
-        // the number of Q's edges it meets + 1) vertices, the degrees of a planar Voronoi
-        // diagram sum to less than 6n, and Q's edges are split among at most n + k
-        // cells. Reserving the bound once keeps `recompute` free of allocation when the
-        // configuration changes (no reallocation when one step needs a few more vertices
-        // than the last). Scratch lists get room for cells of high degree.
-        let k = region.vertices().len();
-        self.vertices.reserve(8 * n + 2 * k + 16);
-        self.sources.reserve(8 * n + 2 * k + 16);
-        self.neighbors.reserve(6 * n + 16);
-        self.rebuilt.reserve(6 * n + 16);
-        self.slots.reserve(n);
-        self.ring.reserve(64);
-        self.short.reserve(64);
-        self.missing.reserve(64);
-        self.short.clear();
-        let fast = n >= DELAUNAY_MIN_GENERATORS
-            && self.mesh.build(region, generators, coincident)
-            && self.compute_from_mesh(region, merge, edge_tol);
-        if fast {
-            // Only an edge within rounding of the tolerance can be seen from one side
-            // only: one seen longer than twice the tolerance from i is longer than the
-            // tolerance from j too (vertex errors are orders of magnitude smaller).
-            self.missing.clear();
-            for &(i, j) in &self.short {
+        self.slot_of.resize(n, (0, 0));
+        if n >= DELAUNAY_MIN_GENERATORS {
+            match self.mesh.build(region, generators, coincident) {
+                Ok(()) => {
+                    if self.cells_from_mesh(region, merge, edge_tol) {
+                        self.index_slots();
+                        self.symmetrise_short();
+                        return Ok(());
+                    }
+                }
+                Err(Unusable::Collinear) => {
+                    self.cells_from_line(region, coincident, merge, edge_tol)?;
+                    self.index_slots();
+                    self.symmetrise_neighbors();
+                    return Ok(());
+                }
+                Err(Unusable::Coincident(a, b)) => {
+                    return Err(GeometryError::CoincidentGenerators {
+                        first: a.min(b),
+                        second: a.max(b),
+                        distance: (generators[a] - generators[b]).norm(),
+                    });
+                }
+                Err(Unusable::Other) => {}
+            }
+        }
+        self.cells_from_grid(region, coincident, merge, edge_tol)?;
+        self.index_slots();
+        self.symmetrise_neighbors();
+        Ok(())
+    }
+
+    /// `slot_of` from the blocks.
+    fn index_slots(&mut self) {
+        for (c, block) in self.blocks[..self.used].iter().enumerate() {
+            for (s, slot) in block.slots.iter().enumerate() {
+                self.slot_of[slot.robot] = (c as u32, s as u32);
+            }
+        }
+    }
+
+    /// The Delaunay route's symmetry check: only an edge within rounding of the
+    /// tolerance can be seen from one side only, and one seen longer than twice the
+    /// tolerance from i is longer than the tolerance from j too (vertex errors are
+    /// orders of magnitude smaller), so only the recorded near-tolerance pairs are
+    /// checked.
+    fn symmetrise_short(&mut self) {
+        self.missing.clear();
+        for block in &self.blocks[..self.used] {
+            for &(i, j) in &block.short {
                 if self.neighbors(j).binary_search(&i).is_err() {
-                    self.missing.push((j, i));
+                    let (c, s) = self.slot_of[j];
+                    self.missing.push((c, s, i));
                 }
             }
-            self.add_missing_neighbors();
-        } else {
-            self.vertices.clear();
-            self.sources.clear();
-            self.neighbors.clear();
-            self.slots.clear();
-            self.compute_from_grid(region, coincident, merge, edge_tol)?;
-            self.symmetrise_neighbors();
         }
-        Ok(())
+        self.add_missing_neighbors();
     }
 
     /// Make the neighbour relation symmetric: an edge whose length is within rounding of
@@ -198,40 +214,38 @@ impl VoronoiPartition {
     fn symmetrise_neighbors(&mut self) {
         self.missing.clear();
         // In storage order: a cell's neighbours are stored nearby.
-        for slot in &self.slots {
-            let i = slot.robot;
-            for &j in &self.neighbors[slot.nbr.0..slot.nbr.1] {
-                if self.neighbors(j).binary_search(&i).is_err() {
-                    self.missing.push((j, i));
+        for block in &self.blocks[..self.used] {
+            for slot in &block.slots {
+                let i = slot.robot;
+                for &j in &block.neighbors[slot.nbr.0..slot.nbr.1] {
+                    if self.neighbors(j).binary_search(&i).is_err() {
+                        let (c, s) = self.slot_of[j];
+                        self.missing.push((c, s, i));
+                    }
                 }
             }
         }
         self.add_missing_neighbors();
     }
 
-    /// Add the neighbour pairs `(a, b)` in `self.missing` (b becomes a neighbour of a),
-    /// rebuilding the neighbour lists in a reused buffer.
+    /// Add the pairs in `self.missing` to their blocks' neighbour lists.
     fn add_missing_neighbors(&mut self) {
         if self.missing.is_empty() {
             return;
         }
-        // By the slot of a, so that the additions are met in storage order.
-        let slot_of = &self.slot_of;
-        self.missing.sort_unstable_by_key(|&(a, b)| (slot_of[a], b));
-        self.rebuilt.clear();
-        let mut m = 0;
-        for slot in &mut self.slots {
-            let start = self.rebuilt.len();
-            self.rebuilt
-                .extend_from_slice(&self.neighbors[slot.nbr.0..slot.nbr.1]);
-            while m < self.missing.len() && self.missing[m].0 == slot.robot {
-                self.rebuilt.push(self.missing[m].1);
-                m += 1;
-            }
-            sort_neighbors(&mut self.rebuilt, start);
-            slot.nbr = (start, self.rebuilt.len());
+        self.missing.sort_unstable();
+        let mut rest = &self.missing[..];
+        while let Some(&(c, _, _)) = rest.first() {
+            let len = rest.iter().take_while(|m| m.0 == c).count();
+            self.blocks[c as usize].add_neighbors(&rest[..len]);
+            rest = &rest[len..];
         }
-        std::mem::swap(&mut self.neighbors, &mut self.rebuilt);
+    }
+
+    fn slot(&self, i: usize) -> (&CellBlock, &Slot) {
+        let (c, s) = self.slot_of[i];
+        let block = &self.blocks[c as usize];
+        (block, &block.slots[s as usize])
     }
 
     /// Number of cells (= generators).
@@ -254,8 +268,8 @@ impl VoronoiPartition {
     /// # Panics
     /// If `i >= self.len()`.
     pub fn cell(&self, i: usize) -> PolygonView<'_> {
-        let (a, b) = self.slots[self.slot_of[i]].cell;
-        PolygonView::new_unchecked(&self.vertices[a..b])
+        let (block, slot) = self.slot(i);
+        PolygonView::new_unchecked(&block.vertices[slot.cell.0..slot.cell.1])
     }
 
     /// Cell `V_i` as an owned, re-validated [`ConvexPolygon`] (edges shorter than the
@@ -269,19 +283,19 @@ impl VoronoiPartition {
 
     /// What made each edge of cell i (edge k runs from vertex k to k + 1).
     pub fn edge_sources(&self, i: usize) -> &[EdgeSource] {
-        let (a, b) = self.slots[self.slot_of[i]].cell;
-        &self.sources[a..b]
+        let (block, slot) = self.slot(i);
+        &block.sources[slot.cell.0..slot.cell.1]
     }
 
     /// The Voronoi neighbours of i, sorted by index.
     pub fn neighbors(&self, i: usize) -> &[usize] {
-        let (a, b) = self.slots[self.slot_of[i]].nbr;
-        &self.neighbors[a..b]
+        let (block, slot) = self.slot(i);
+        &block.neighbors[slot.nbr.0..slot.nbr.1]
     }
 
     /// Whether cell i shares a segment of positive length with the boundary of Q.
     pub fn touches_boundary(&self, i: usize) -> bool {
-        self.slots[self.slot_of[i]].touches_boundary
+        self.slot(i).1.touches_boundary
     }
 
     /// The length of the edge cells i and j share (0 when they are not neighbours).
