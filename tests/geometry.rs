@@ -2,7 +2,7 @@
 //! checked against the brute-force oracle and the partition invariants.
 
 use ladybug_geometry::{
-    CellRequest, CellWorkspace, ConvexPolygon, GeometryError, HalfPlane, Point, Vector,
+    CellRequest, CellWorkspace, ConvexPolygon, GeometryError, HalfPlane, Point, Route, Vector,
     VoronoiPartition, voronoi_cell, voronoi_cell_with,
 };
 use ladybug_testkit::strategies::{
@@ -147,6 +147,41 @@ proptest! {
         let q = ConvexPolygon::unit_square();
         let v = check(&q, &g)?;
         agree_with_oracle(&q, &g, &v)?;
+    }
+
+    // The carried triangulation (the last step's moved to the new positions) against a
+    // fresh one and the oracle, through random steps from a hundredth of the spacing to
+    // several spacings: the same cells, bit for bit (random sites: the Delaunay
+    // triangulation is unique), and the oracle's vertex by vertex.
+    #[test]
+    fn carried_partitions_match_fresh_ones(
+        (q, g) in region_and_generators(150),
+        steps in proptest::collection::vec((0.0f64..3.0, any::<u64>()), 1..6),
+    ) {
+        let mut carried = check(&q, &g)?;
+        let mut p = g.clone();
+        let spacing = (q.area() / g.len() as f64).sqrt();
+        for (size, seed) in steps {
+            let mut s = seed | 1;
+            for x in p.iter_mut() {
+                let mut next = || {
+                    s ^= s << 13;
+                    s ^= s >> 7;
+                    s ^= s << 17;
+                    (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+                };
+                let (dx, dy) = (next(), next());
+                *x = q.closest_point(*x + Vector::new(dx, dy) * (size * size * spacing));
+            }
+            let fresh = check(&q, &p)?;
+            carried.recompute(&q, &p).map_err(|e| TestCaseError::fail(e.to_string()))?;
+            for i in 0..p.len() {
+                prop_assert_eq!(carried.cell(i).vertices(), fresh.cell(i).vertices());
+                prop_assert_eq!(carried.neighbors(i), fresh.neighbors(i));
+                prop_assert_eq!(carried.touches_boundary(i), fresh.touches_boundary(i));
+            }
+            agree_with_oracle(&q, &p, &carried)?;
+        }
     }
 
     #[test]
@@ -678,6 +713,13 @@ fn large_degenerate_layouts_match_the_oracle() {
     for layout in Layout::ALL {
         let g = layout.points(4000, 0x15);
         let v = VoronoiPartition::new(&q, &g).unwrap_or_else(|e| panic!("{}: {e}", layout.name()));
+        // Exactly collinear layouts take the line route, the rest the triangulation;
+        // none the grid (quadratic for them).
+        let expected = match layout {
+            Layout::Line | Layout::Diagonal => Route::Collinear,
+            _ => Route::Delaunay,
+        };
+        assert_eq!(v.route(), expected, "{}", layout.name());
         let total: f64 = (0..g.len()).map(|i| v.cell(i).area()).sum();
         assert!(
             (total - q.area()).abs() <= AREA_REL * q.area(),
@@ -768,4 +810,47 @@ fn coincident_robots_are_named_on_every_route() {
             "expected ({first}, {second}): {e:?}"
         );
     }
+}
+
+/// A boundary lattice (cocircular quadruples, collinear hull points) carried through
+/// shears and slides: every step through the carried route and against the oracle
+/// vertex by vertex (the triangulation of cocircular points is not unique, so not bit
+/// for bit against a fresh partition).
+#[test]
+fn carried_lattices_match_the_oracle() {
+    let q = ConvexPolygon::unit_square();
+    let k = 21;
+    let lattice: Vec<Point> = (0..k * k)
+        .map(|m| {
+            Point::new(
+                (m / k) as f64 / (k - 1) as f64,
+                (m % k) as f64 / (k - 1) as f64,
+            )
+        })
+        .collect();
+    let mut v = VoronoiPartition::new(&q, &lattice).unwrap();
+    let mut carried = 0;
+    for step in 1..12 {
+        let s = step as f64 * 2e-3;
+        let p: Vec<Point> = lattice
+            .iter()
+            .enumerate()
+            .map(|(m, x)| {
+                let (i, j) = (m / k, m % k);
+                let inside = |a: usize| a > 0 && a < k - 1;
+                if inside(i) && inside(j) {
+                    Point::new(x.x + s * (x.y - 0.5), x.y)
+                } else if inside(i) {
+                    Point::new(x.x + s * (m % 3) as f64, x.y)
+                } else {
+                    *x
+                }
+            })
+            .collect();
+        v.recompute(&q, &p).unwrap();
+        carried += usize::from(v.route() == Route::CarriedDelaunay);
+        check_partition(&q, &p, &v, AREA_REL, DIST_REL).unwrap();
+        agree_with_oracle(&q, &p, &v).unwrap();
+    }
+    assert!(carried >= 8, "only {carried} of 11 steps carried");
 }

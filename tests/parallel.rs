@@ -108,31 +108,50 @@ fn adaptive_steps_do_not_depend_on_threads() {
     }
 }
 
+/// Every cell as (vertex bits, edge sources, neighbours, touches the boundary).
+type Cells = Vec<(
+    Vec<(u64, u64)>,
+    Vec<ladybug_geometry::EdgeSource>,
+    Vec<usize>,
+    bool,
+)>;
+
+fn cells(v: &ladybug_geometry::VoronoiPartition) -> Cells {
+    (0..v.len())
+        .map(|i| {
+            (
+                v.cell(i)
+                    .vertices()
+                    .iter()
+                    .map(|p| (p.x.to_bits(), p.y.to_bits()))
+                    .collect(),
+                v.edge_sources(i).to_vec(),
+                v.neighbors(i).to_vec(),
+                v.touches_boundary(i),
+            )
+        })
+        .collect()
+}
+
+fn assert_same(name: &str, one: &[Cells], other: &[Cells], threads: usize) {
+    assert_eq!(one.len(), other.len());
+    for (step, (a, b)) in one.iter().zip(other).enumerate() {
+        assert_eq!(a.len(), b.len());
+        for (i, (ca, cb)) in a.iter().zip(b).enumerate() {
+            assert_eq!(
+                ca, cb,
+                "{name}, partition {step}, cell {i}: 1 and {threads} threads differ"
+            );
+        }
+    }
+}
+
 /// The partition alone, fresh and recomputed (buffers reused), in 1-, 2- and 3-thread
-/// pools. The partition is sequential today (a chunked parallel per-site phase was tried
-/// and measured no faster on 2 cores while doubling the output lists' memory, see
-/// docs/performance.md); this guards any future parallel route.
+/// pools: its cells are computed in parallel blocks (and the circumcentres in parallel
+/// runs), fixed whatever the thread count, so the bits must not change.
 #[test]
 fn voronoi_partition_does_not_depend_on_threads() {
-    use ladybug_geometry::{EdgeSource, VoronoiPartition};
-    // Every cell as (vertex bits, edge sources, neighbours, touches the boundary).
-    type Cells = Vec<(Vec<(u64, u64)>, Vec<EdgeSource>, Vec<usize>, bool)>;
-    fn cells(v: &VoronoiPartition) -> Cells {
-        (0..v.len())
-            .map(|i| {
-                (
-                    v.cell(i)
-                        .vertices()
-                        .iter()
-                        .map(|p| (p.x.to_bits(), p.y.to_bits()))
-                        .collect(),
-                    v.edge_sources(i).to_vec(),
-                    v.neighbors(i).to_vec(),
-                    v.touches_boundary(i),
-                )
-            })
-            .collect()
-    }
+    use ladybug_geometry::VoronoiPartition;
     let square = ConvexPolygon::unit_square();
     let polygon = ConvexPolygon::new(&[
         Point::new(0.0, 0.0),
@@ -144,7 +163,7 @@ fn voronoi_partition_does_not_depend_on_threads() {
     ])
     .unwrap();
     for (name, q) in [("unit square", &square), ("hexagon", &polygon)] {
-        // 20 000 sites: enough for a parallel route to split them into many chunks.
+        // 20 000 sites: enough for the parallel passes to split them into many runs.
         let sites = seeded_points(q, 20_000, 0x2545_f491_4f6c_dd1d);
         // A fresh partition, then the same one reused for fewer sites and again more
         // (buffers kept and reused).
@@ -161,16 +180,77 @@ fn voronoi_partition_does_not_depend_on_threads() {
         };
         let one = run(1);
         for threads in [2, 3] {
-            let other = run(threads);
-            for (step, (a, b)) in one.iter().zip(&other).enumerate() {
-                assert_eq!(a.len(), b.len());
-                for (i, (ca, cb)) in a.iter().zip(b).enumerate() {
-                    assert_eq!(
-                        ca, cb,
-                        "{name}, partition {step}, cell {i}: 1 and {threads} threads differ"
-                    );
-                }
-            }
+            assert_same(name, &one, &run(threads), threads);
         }
     }
+}
+
+/// The carried route (the triangulation of the last step moved to the new positions:
+/// safety tests and edge tests in parallel, removals, flips and insertions in a fixed
+/// order) through small steps, steps that make some robots jump, and steps that move
+/// robots onto the boundary, in 1-, 2- and 3-thread pools: the same bits, and the same
+/// bits as triangulating afresh every step (uniform sites: no four cocircular).
+#[test]
+fn carried_partitions_do_not_depend_on_threads() {
+    use ladybug_geometry::{Route, Triangulation, VoronoiPartition};
+    let q = ConvexPolygon::unit_square();
+    let n = 20_000;
+    let start = seeded_points(&q, n, 0x5851_f42d_4c95_7f2d);
+    let noise = seeded_points(&q, n, 0x1405_7b7e_f767_814f);
+    let spacing = 1.0 / (n as f64).sqrt();
+    let steps: Vec<Vec<Point>> = {
+        let mut p = start.clone();
+        (0..6)
+            .map(|step| {
+                for (k, x) in p.iter_mut().enumerate() {
+                    let w = noise[(k * 7 + step * 13) % n];
+                    let size = [0.02, 0.1, 0.5][step % 3] * spacing;
+                    let mut y = *x + (w - Point::new(0.5, 0.5)) * size;
+                    if step == 4 && k % 97 == 0 {
+                        // A few jump far; a few land on the boundary.
+                        y = Point::new(w.y, w.x);
+                    }
+                    if step == 5 && k % 89 == 0 {
+                        y = Point::new(y.x, 0.0);
+                    }
+                    *x = q.closest_point(y);
+                }
+                p.clone()
+            })
+            .collect()
+    };
+    let run = |threads: usize, triangulation: Triangulation| -> Vec<Cells> {
+        pool(threads).install(|| {
+            let mut v = VoronoiPartition::new(&q, &start).unwrap();
+            v.set_triangulation(triangulation);
+            steps
+                .iter()
+                .map(|p| {
+                    v.recompute(&q, p).unwrap();
+                    // Every step carried (none needed a rebuild), or fresh as asked.
+                    let expected = match triangulation {
+                        Triangulation::Carried => Route::CarriedDelaunay,
+                        Triangulation::Fresh => Route::Delaunay,
+                    };
+                    assert_eq!(v.route(), expected);
+                    cells(&v)
+                })
+                .collect()
+        })
+    };
+    let one = run(1, Triangulation::Carried);
+    for threads in [2, 3] {
+        assert_same(
+            "carried",
+            &one,
+            &run(threads, Triangulation::Carried),
+            threads,
+        );
+    }
+    assert_same(
+        "carried against fresh",
+        &one,
+        &run(2, Triangulation::Fresh),
+        2,
+    );
 }

@@ -51,8 +51,8 @@ pub use error::GeometryError;
 pub use polygon::{ConvexPolygon, PolygonView};
 pub use tolerance::Tolerances;
 pub use voronoi::{
-    CellRequest, CellWorkspace, EdgeSource, VoronoiCell, VoronoiPartition, voronoi_cell,
-    voronoi_cell_with,
+    CellRequest, CellWorkspace, EdgeSource, Route, Triangulation, VoronoiCell, VoronoiPartition,
+    voronoi_cell, voronoi_cell_with,
 };
 
 /// A point in the plane.

@@ -21,6 +21,9 @@ impl Mesh {
         self.tris.resize(cap, Tri::default());
         self.spoke.clear();
         self.spoke.resize(n + 1, 0);
+        self.motion.free.clear();
+        self.out.clear();
+        self.out.resize(n, u32::MAX);
         // Cavities are a handful of triangles; room for large ones, so that a new
         // largest cavity does not allocate.
         self.cavity.reserve(64);
@@ -47,6 +50,7 @@ impl Mesh {
         self.tris[1] = tri([b, a, GHOST], [0, 14, 9]);
         self.tris[2] = tri([c, b, GHOST], [1, 6, 13]);
         self.tris[3] = tri([a, c, GHOST], [2, 10, 5]);
+        (self.out[a as usize], self.out[b as usize], self.out[k]) = (0, 1, 2);
         let mut last = 0usize;
         for r in 2..n {
             if r == k {
@@ -125,7 +129,7 @@ impl Mesh {
     /// # Errors
     /// [`Unusable::Coincident`] for an exact duplicate, [`Unusable::Other`] for a walk or
     /// a cavity that does not close.
-    fn insert(&mut self, r: u32, last: usize) -> Result<usize, Unusable> {
+    pub(super) fn insert(&mut self, r: u32, last: usize) -> Result<usize, Unusable> {
         let p = self.pos[r as usize];
         let (seed, certain) = self.locate(p, last).ok_or(Unusable::Other)?;
         if !certain && !self.conflict(seed, p) {
@@ -173,13 +177,18 @@ impl Mesh {
         let ghost_slot = self.pos.len();
         let key = |v: u32| if v == GHOST { ghost_slot } else { v as usize };
         let mut finite = None;
-        // The cavity's slots, then two new ones.
-        if self.ntri + 2 > self.tris.len() {
-            return Err(Unusable::Other);
+        // The cavity's slots, then two more: freed by removals (an update), else new.
+        for _ in 0..2 {
+            let t = match self.motion.free.pop() {
+                Some(t) => t,
+                None if self.ntri < self.tris.len() => {
+                    self.ntri += 1;
+                    self.ntri as u32 - 1
+                }
+                None => return Err(Unusable::Other),
+            };
+            self.cavity.push(t);
         }
-        self.cavity.push(self.ntri as u32);
-        self.cavity.push(self.ntri as u32 + 1);
-        self.ntri += 2;
         for m in 0..self.boundary.len() {
             let (a, b, o) = self.boundary[m];
             let t = self.cavity[m] as usize;
@@ -200,6 +209,11 @@ impl Mesh {
             let (ot, ok) = split(o);
             self.tris[ot].twin[ok] = e + outer as u32;
             self.spoke[key(a)] = e + pa;
+            // Outgoing halfedges stay valid through insertions (an update reads them).
+            if a != GHOST {
+                self.out[a as usize] = e + outer as u32;
+            }
+            self.out[r as usize] = e + pa;
             // Keep (b, b->p) for the linking pass.
             self.boundary[m] = (b, e + bp, 0);
         }

@@ -29,8 +29,10 @@ mod exact;
 mod hilbert;
 mod insertion;
 mod predicates;
+mod removal;
 #[cfg(test)]
 mod tests;
+mod update;
 
 use crate::{ConvexPolygon, HalfPlane, Point, Vector};
 use predicates::{circumcentre_checked, orient};
@@ -101,6 +103,10 @@ pub(crate) struct Fan {
     /// triangle on the next hull edge (site -> w). Walking from the entry after it to the
     /// entry before it visits the finite triangles counter-clockwise.
     pub(crate) ghost_at: usize,
+    /// The fan is that of an embedded triangulation: an interior site's link winds once
+    /// around it, a hull site's fan spans at most a half-turn (see `update.rs`: the
+    /// safety net of a carried triangulation; always true for a fresh one).
+    pub(crate) embedded: bool,
 }
 
 /// A triangle: vertices counter-clockwise (ghost triangles have [`GHOST`] last) and the
@@ -152,6 +158,10 @@ pub(crate) struct Mesh {
     cavity: Vec<u32>,
     boundary: Vec<(u32, u32, u32)>,
     spoke: Vec<u32>,
+    /// The incremental update's state and scratch space.
+    motion: update::Motion,
+    /// Counts the builds: the ranks (`pos`/`robot`) change only when it does.
+    pub(crate) epoch: u64,
 }
 
 impl Mesh {
@@ -183,14 +193,17 @@ impl Mesh {
         if n < 3 || n >= (u32::MAX / 8) as usize {
             return Err(Unusable::Other);
         }
+        self.motion.valid = false;
+        self.epoch += 1;
         self.order_sites(generators);
         self.triangulate()?;
-        self.finish(region, coincident)
+        self.finish(region, coincident)?;
+        self.motion.valid = true;
+        Ok(())
     }
 
     /// Circumcentres, validity and coincidence checks (in parallel over fixed runs of
-    /// triangles: each centre depends on its triangle only), and each vertex's outgoing
-    /// halfedge.
+    /// triangles: each centre depends on its triangle only).
     fn finish(&mut self, region: &ConvexPolygon, coincident: f64) -> Result<(), Unusable> {
         let n = self.pos.len();
         let tol = region.boundary_tolerance();
@@ -249,18 +262,9 @@ impl Mesh {
         if let Some(t) = failed {
             return Err(self.why_failed(t, coincident2));
         }
-        self.out.clear();
-        self.out.resize(n, u32::MAX);
-        for (t, tr) in self.tris[..ntri].iter().enumerate() {
-            let e = 4 * t as u32;
-            let [ia, ib, ic] = tr.v;
-            self.out[ia as usize] = e;
-            self.out[ib as usize] = e + 1;
-            if ic != GHOST {
-                self.out[ic as usize] = e + 2;
-            }
-        }
-        if self.out.iter().all(|&e| e != u32::MAX) {
+        // Every vertex has an outgoing halfedge (kept by every insertion, flip and
+        // removal).
+        if self.out.len() == n && self.out.iter().all(|&e| e != u32::MAX) {
             Ok(())
         } else {
             Err(Unusable::Other)
@@ -298,7 +302,12 @@ impl Mesh {
             all_near: true,
             smallest: 0,
             ghost_at: usize::MAX,
+            embedded: true,
         };
+        // Link edges a -> b (counter-clockwise around r) crossing the horizontal through
+        // r upwards: with counter-clockwise triangles, the winding number of the link.
+        let y = self.pos[r].y;
+        let mut winding = 0u32;
         let start = ring.len();
         let e0 = self.out[r];
         let mut e = e0;
@@ -315,6 +324,8 @@ impl Mesh {
                     ring.push((Point::origin(), nb as usize));
                 }
             } else {
+                let (ya, yb) = (self.pos[tr.v[NEXT[k]] as usize].y, self.pos[nb as usize].y);
+                winding += u32::from((ya < y) & (y <= yb));
                 let c = self.centres[t];
                 fan.outside |= c.outside;
                 fan.all_near &= c.near;
@@ -333,9 +344,27 @@ impl Mesh {
             }
             e = tr.twin[pk];
             if e == e0 {
+                fan.embedded = if fan.on_hull {
+                    self.spans_half_turn(r, &ring[start..], fan.ghost_at)
+                } else {
+                    winding == 1
+                };
                 return Some(fan);
             }
         }
         None
+    }
+
+    /// Whether hull site r's neighbours, counter-clockwise from the next hull vertex w
+    /// (the ghost entry of its ring) to the previous one, all lie left of or on the line
+    /// from r to w: its fan spans at most a half-turn.
+    #[cold]
+    fn spans_half_turn(&self, r: usize, ring: &[(Point, usize)], ghost_at: usize) -> bool {
+        let m = ring.len();
+        if ghost_at >= m {
+            return false;
+        }
+        let (p, w) = (self.pos[r], self.pos[ring[ghost_at].1]);
+        (1..m).all(|i| orient(p, w, self.pos[ring[(ghost_at + i) % m].1]) >= 0.0)
     }
 }

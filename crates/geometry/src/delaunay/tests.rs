@@ -23,7 +23,20 @@ fn check_mesh(pts: &[Point]) {
     let mut mesh = Mesh::default();
     mesh.set_region(&q);
     assert_eq!(mesh.build(&q, pts, 1e-12), Ok(()));
+    validate(&mesh, pts);
+}
+
+/// The checks of [`check_mesh`] on a mesh made for `pts` (by a build or an update),
+/// with every hull edge having all points on its inner side (a convex hull) and the
+/// positions those of `pts`.
+fn validate(mesh: &Mesh, pts: &[Point]) {
     let ntri = mesh.tris.len();
+    assert_eq!(mesh.ntri, ntri, "slots in use");
+    for (r, &p) in mesh.pos.iter().enumerate() {
+        assert_eq!(p, pts[mesh.robot[r]], "position of rank {r}");
+        let (t, k) = split(mesh.out[r]);
+        assert_eq!(mesh.tris[t].v[k], r as u32, "outgoing halfedge of rank {r}");
+    }
     // Euler: a triangulated sphere with n + 1 vertices has 2(n + 1) - 4 triangles.
     assert_eq!(ntri, 2 * (pts.len() + 1) - 4);
     let vert = |e: u32| {
@@ -48,6 +61,12 @@ fn check_mesh(pts: &[Point]) {
     for t in 0..ntri {
         let v = &mesh.tris[t].v;
         if v[2] == GHOST {
+            // Every point on the inner side of (or on) the hull edge v0 -> v1 (the ghost
+            // side is its left).
+            let (a, b) = (mesh.pos[v[0] as usize], mesh.pos[v[1] as usize]);
+            for &p in &mesh.pos {
+                assert!(orient(a, b, p) <= 0.0, "hull edge {t} not convex");
+            }
             continue;
         }
         let (a, b, c) = (
@@ -71,7 +90,7 @@ fn check_mesh(pts: &[Point]) {
     assert!(used.iter().all(|&u| u));
     for r in 0..pts.len() {
         let mut ring = Vec::new();
-        let fan = mesh.fan(r, &mut ring, ntri).unwrap();
+        let fan = mesh.fan(r, &mut ring, ntri).expect("a closed fan");
         if !fan.on_hull {
             let p = mesh.pos[r];
             let mut twice_area = 0.0;
@@ -163,4 +182,157 @@ fn degenerate_points_give_a_delaunay_mesh() {
         mesh.build(&ConvexPolygon::unit_square(), &dup, 1e-12),
         Err(Unusable::Coincident(7, 30))
     );
+}
+
+/// The finite triangles as sorted triples of generator indices.
+fn triangles(mesh: &Mesh) -> Vec<[usize; 3]> {
+    let mut out: Vec<[usize; 3]> = mesh.tris[..mesh.ntri]
+        .iter()
+        .filter(|t| t.v[2] != GHOST)
+        .map(|t| {
+            let mut v = t.v.map(|r| mesh.robot[r as usize]);
+            v.sort_unstable();
+            v
+        })
+        .collect();
+    out.sort_unstable();
+    out
+}
+
+/// Updates carried through small motions, large jumps, points leaving and joining the
+/// hull and crossing many triangles: after each, a valid Delaunay mesh of the new
+/// positions (brute force), with the same triangles as a fresh build (the Delaunay
+/// triangulation of points in general position is unique).
+#[test]
+fn updates_keep_a_delaunay_mesh() {
+    let q = ConvexPolygon::unit_square();
+    for (n, seed) in [(20, 1), (60, 2), (300, 3)] {
+        let mut pts = pseudo_random(n, seed);
+        let mut mesh = Mesh::default();
+        mesh.set_region(&q);
+        assert_eq!(mesh.build(&q, &pts, 1e-12), Ok(()));
+        let noise = pseudo_random(40 * n, seed + 100);
+        let mut updated = 0;
+        for step in 0..40 {
+            // Step sizes from a hundredth of the spacing to several spacings; some
+            // steps move only a few points far (across the square).
+            let spacing = 1.0 / (n as f64).sqrt();
+            let size = spacing * [0.01, 0.1, 0.3, 1.0, 3.0][step % 5];
+            for (k, p) in pts.iter_mut().enumerate() {
+                let w = noise[step * n + k];
+                let (dx, dy) = ((w.x - 0.5) * size, (w.y - 0.5) * size);
+                let far = step % 7 == 3 && k % 11 == 0;
+                *p = if far {
+                    Point::new(w.y, w.x)
+                } else {
+                    // Reflected at the square's edges (clamping would stack points in
+                    // the corners).
+                    let reflect = |x: f64| {
+                        if x < 0.0 {
+                            -x
+                        } else if x > 1.0 {
+                            2.0 - x
+                        } else {
+                            x
+                        }
+                    };
+                    Point::new(reflect(p.x + dx), reflect(p.y + dy))
+                };
+            }
+            match mesh.update(&q, &pts, 1e-12) {
+                Ok(()) => updated += 1,
+                // A large motion: the caller builds afresh.
+                Err(Unusable::Other) => assert_eq!(mesh.build(&q, &pts, 1e-12), Ok(())),
+                Err(e) => panic!("step {step}: {e:?}"),
+            }
+            validate(&mesh, &pts);
+            let mut fresh = Mesh::default();
+            fresh.set_region(&q);
+            assert_eq!(fresh.build(&q, &pts, 1e-12), Ok(()));
+            assert_eq!(triangles(&mesh), triangles(&fresh), "n = {n}, step {step}");
+        }
+        // Most steps are carried, not rebuilt.
+        assert!(updated >= 20, "n = {n}: only {updated} of 40 steps carried");
+    }
+}
+
+/// Updates of degenerate configurations: a lattice with its boundary (cocircular
+/// quadruples, collinear hull points) shifted and sheared a little each step, and
+/// points sliding along the hull: valid Delaunay meshes (not necessarily the same
+/// triangles as a build: cocircular points have several).
+#[test]
+fn updates_of_degenerate_configurations() {
+    let q = ConvexPolygon::unit_square();
+    let k = 12;
+    let lattice: Vec<Point> = (0..k * k)
+        .map(|m| {
+            Point::new(
+                (m / k) as f64 / (k - 1) as f64,
+                (m % k) as f64 / (k - 1) as f64,
+            )
+        })
+        .collect();
+    let mut mesh = Mesh::default();
+    mesh.set_region(&q);
+    assert_eq!(mesh.build(&q, &lattice, 1e-12), Ok(()));
+    let mut updated = 0;
+    for step in 1..30 {
+        let s = step as f64 * 1e-3;
+        let pts: Vec<Point> = lattice
+            .iter()
+            .enumerate()
+            .map(|(m, p)| {
+                // Interior points sheared; points of the bottom and top edges slide along
+                // them (less than a spacing: no two meet); the rest stay.
+                let (i, j) = (m / k, m % k);
+                let inside = |x: usize| x > 0 && x < k - 1;
+                if inside(i) && inside(j) {
+                    Point::new(p.x + s * (p.y - 0.5), p.y)
+                } else if inside(i) {
+                    Point::new(p.x + s * (m % 3) as f64, p.y)
+                } else {
+                    *p
+                }
+            })
+            .collect();
+        match mesh.update(&q, &pts, 1e-12) {
+            Ok(()) => updated += 1,
+            Err(Unusable::Other) => assert_eq!(mesh.build(&q, &pts, 1e-12), Ok(())),
+            Err(e) => panic!("step {step}: {e:?}"),
+        }
+        validate(&mesh, &pts);
+    }
+    assert!(updated >= 20, "only {updated} of 29 steps carried");
+}
+
+/// The update's safety net recognises a triangulation whose triangles are all
+/// counter-clockwise but which folds over itself: a pentagon around its centre, its
+/// vertices moved to the points of a pentagram (each fan triangle turns by 144°, so all
+/// stay counter-clockwise, and the link winds twice around the centre).
+#[test]
+fn a_folded_triangulation_is_recognised() {
+    let q = ConvexPolygon::unit_square();
+    let at = |deg: f64| {
+        let a = deg.to_radians();
+        Point::new(0.5 + 0.4 * a.cos(), 0.5 + 0.4 * a.sin())
+    };
+    let mut pts: Vec<Point> = (0..5).map(|k| at(72.0 * k as f64)).collect();
+    pts.push(Point::new(0.5, 0.5));
+    let mut mesh = Mesh::default();
+    mesh.set_region(&q);
+    assert_eq!(mesh.build(&q, &pts, 1e-12), Ok(()));
+    assert!(mesh.is_embedded());
+    for r in 0..mesh.pos.len() {
+        let i = mesh.robot[r];
+        if i < 5 {
+            mesh.pos[r] = at(144.0 * i as f64);
+        }
+    }
+    for tr in &mesh.tris {
+        if tr.v[2] != GHOST {
+            let [a, b, c] = tr.v.map(|v| mesh.pos[v as usize]);
+            assert!(orient(a, b, c) > 0.0, "the fold keeps every triangle ccw");
+        }
+    }
+    assert!(!mesh.is_embedded());
 }

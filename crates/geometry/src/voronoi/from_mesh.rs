@@ -184,6 +184,9 @@ impl MeshCells<'_> {
             let Some(fan) = mesh.fan(r, &mut block.ring, limit) else {
                 return false;
             };
+            if !fan.embedded {
+                return false;
+            }
             let CellBlock {
                 vertices,
                 sources,
@@ -257,7 +260,7 @@ impl VoronoiPartition {
     /// consecutive ranks, so that consecutive sites, their triangles and their cells are
     /// near each other in memory; blocks are computed in parallel (each cell depends on
     /// the mesh only). Returns `false` (output incomplete) if the mesh turns out
-    /// inconsistent.
+    /// inconsistent, or a fan is not embedded (a carried triangulation's safety net).
     pub(super) fn cells_from_mesh(
         &mut self,
         region: &ConvexPolygon,

@@ -31,7 +31,7 @@ mod from_mesh;
 mod partition;
 
 pub use cell::{CellRequest, CellWorkspace, VoronoiCell, voronoi_cell, voronoi_cell_with};
-pub use partition::VoronoiPartition;
+pub use partition::{Route, Triangulation, VoronoiPartition};
 
 /// What made an edge of a cell: an edge of the region Q, or the bisector with another
 /// generator. Edge `k` of a cell runs from vertex `k` to vertex `k + 1` (cyclically).

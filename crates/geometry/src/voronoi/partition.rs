@@ -9,6 +9,7 @@ use super::from_grid::Grid;
 use crate::delaunay::{Mesh, Unusable};
 use crate::polygon::PolygonView;
 use crate::{ConvexPolygon, GeometryError, Point};
+use rayon::prelude::*;
 
 /// The bounded Voronoi partition `{V_1, ..., V_n}` of a convex region Q.
 ///
@@ -64,7 +65,50 @@ pub struct VoronoiPartition {
     pub(super) line: Vec<(Point, usize)>,
     /// Neighbour pairs to add, as (block, slot, neighbour), sorted before use.
     pub(super) missing: Vec<(u32, u32, usize)>,
+    /// The region the mesh was last built or updated for (an update needs the same).
+    pub(super) mesh_region: Vec<Point>,
+    pub(super) triangulation: Triangulation,
+    /// The mesh build whose ranks `slot_of` was made from (the Delaunay route).
+    pub(super) indexed_epoch: Option<u64>,
+    pub(super) route: Route,
 }
+
+/// Which route computed the cells (see the module documentation and
+/// `spec/geometry.md`).
+#[derive(Debug, Default, Clone, Copy, PartialEq, Eq)]
+pub enum Route {
+    /// No cells (before the first computation, or after an error).
+    #[default]
+    None,
+    /// A fresh Delaunay triangulation: cells from its fans and neighbours.
+    Delaunay,
+    /// The last Delaunay triangulation carried to the new positions.
+    CarriedDelaunay,
+    /// Every generator on one line: slabs between neighbours along it.
+    Collinear,
+    /// The bucket grid and clipping (fewer than three generators, or the triangulation's
+    /// safety net).
+    Grid,
+}
+
+/// How [`VoronoiPartition::recompute`] gets its Delaunay triangulation.
+#[derive(Debug, Default, Clone, Copy, PartialEq, Eq)]
+pub enum Triangulation {
+    /// Carry the last triangulation to the new positions when the number of generators
+    /// and the region are unchanged (robots moving by `dt · u` between steps): the
+    /// unsafe vertices are removed and inserted again, Lawson's flips do the rest, and a
+    /// rebuild is the fallback. The cells are those of a fresh triangulation, bit for
+    /// bit, wherever no four generators are cocircular; where some are (a lattice), the
+    /// triangulation, and with it the rounding of the cells, may depend on the earlier
+    /// positions.
+    #[default]
+    Carried,
+    /// Triangulate afresh on every call: the cells never depend on earlier calls.
+    Fresh,
+}
+
+/// Below this many generators the input checks run on the calling thread.
+const PARALLEL_MIN_GENERATORS: usize = 8192;
 
 /// Below this many generators the bucket-grid route is used: the triangulation's fixed
 /// costs do not pay off (measured: see `benches/voronoi.rs`).
@@ -100,9 +144,22 @@ impl VoronoiPartition {
         result
     }
 
+    /// Choose how later recomputes get their triangulation (see [`Triangulation`];
+    /// [`Triangulation::Carried`] by default).
+    pub fn set_triangulation(&mut self, triangulation: Triangulation) {
+        self.triangulation = triangulation;
+    }
+
+    /// Which route computed the current cells.
+    pub fn route(&self) -> Route {
+        self.route
+    }
+
     fn clear(&mut self) {
+        self.route = Route::None;
         self.generators.clear();
         self.slot_of.clear();
+        self.indexed_epoch = None;
         for block in &mut self.blocks[..self.used] {
             block.reset(0, 0);
         }
@@ -126,18 +183,33 @@ impl VoronoiPartition {
         region: &ConvexPolygon,
         generators: &[Point],
     ) -> Result<(), GeometryError> {
-        self.clear();
+        // (Not `clear`: the cells' slots are kept, and reused when the ranks are.)
+        self.generators.clear();
+        self.used = 0;
+        self.route = Route::None;
         if generators.is_empty() {
             return Err(GeometryError::NoGenerators);
         }
         // Quick test: inside every edge line means inside Q. The exact check, which also
         // names the error, only for the points that fail it (outside, on the boundary,
         // or not finite).
+        // In parallel for many generators; the first bad one by index is reported.
         self.mesh.set_region(region);
-        for (i, &p) in generators.iter().enumerate() {
-            if !self.mesh.planes.iter().all(|pl| pl.value(p) <= 0.0) {
-                check_generator(region, i, p)?;
-            }
+        let planes = &self.mesh.planes;
+        let bad = |(i, &p): (usize, &Point)| {
+            !planes.iter().all(|pl| pl.value(p) <= 0.0) && check_generator(region, i, p).is_err()
+        };
+        let first_bad = if generators.len() < PARALLEL_MIN_GENERATORS {
+            generators.iter().enumerate().find(|&g| bad(g))
+        } else {
+            generators
+                .par_iter()
+                .enumerate()
+                .with_min_len(PARALLEL_MIN_GENERATORS / 2)
+                .find_first(|&g| bad(g))
+        };
+        if let Some((i, &p)) = first_bad {
+            check_generator(region, i, p)?;
         }
         let tol = *region.tolerances();
         let scale = region.scale();
@@ -150,38 +222,74 @@ impl VoronoiPartition {
         let n = generators.len();
         self.slot_of.resize(n, (0, 0));
         if n >= DELAUNAY_MIN_GENERATORS {
-            match self.mesh.build(region, generators, coincident) {
-                Ok(()) => {
-                    if self.cells_from_mesh(region, merge, edge_tol) {
+            // Carry the last triangulation to the new positions when it was made for the
+            // same region (and, checked by the update, the same number of generators);
+            // else, or when the update gives up or its result fails the cell pass's
+            // check, triangulate afresh.
+            let mut carry = self.triangulation == Triangulation::Carried
+                && self.mesh_region.as_slice() == region.vertices();
+            loop {
+                let outcome = if carry {
+                    self.mesh.update(region, generators, coincident)
+                } else {
+                    self.mesh.build(region, generators, coincident)
+                };
+                self.mesh_region.clear();
+                if outcome.is_ok() {
+                    self.mesh_region.extend_from_slice(region.vertices());
+                }
+                match outcome {
+                    Ok(()) => {
+                        if self.cells_from_mesh(region, merge, edge_tol) {
+                            // A carried triangulation keeps the ranks, so the cells are
+                            // where they were.
+                            if self.indexed_epoch != Some(self.mesh.epoch) {
+                                self.index_slots();
+                                self.indexed_epoch = Some(self.mesh.epoch);
+                            }
+                            self.symmetrise_short();
+                            self.route = if carry {
+                                Route::CarriedDelaunay
+                            } else {
+                                Route::Delaunay
+                            };
+                            return Ok(());
+                        }
+                        if !carry {
+                            break;
+                        }
+                        self.mesh_region.clear();
+                    }
+                    Err(Unusable::Other) if carry => {}
+                    Err(Unusable::Collinear) => {
+                        self.cells_from_line(region, coincident, merge, edge_tol)?;
                         self.index_slots();
-                        self.symmetrise_short();
+                        self.symmetrise_neighbors();
+                        self.route = Route::Collinear;
                         return Ok(());
                     }
+                    Err(Unusable::Coincident(a, b)) => {
+                        return Err(GeometryError::CoincidentGenerators {
+                            first: a.min(b),
+                            second: a.max(b),
+                            distance: (generators[a] - generators[b]).norm(),
+                        });
+                    }
+                    Err(Unusable::Other) => break,
                 }
-                Err(Unusable::Collinear) => {
-                    self.cells_from_line(region, coincident, merge, edge_tol)?;
-                    self.index_slots();
-                    self.symmetrise_neighbors();
-                    return Ok(());
-                }
-                Err(Unusable::Coincident(a, b)) => {
-                    return Err(GeometryError::CoincidentGenerators {
-                        first: a.min(b),
-                        second: a.max(b),
-                        distance: (generators[a] - generators[b]).norm(),
-                    });
-                }
-                Err(Unusable::Other) => {}
+                carry = false;
             }
         }
         self.cells_from_grid(region, coincident, merge, edge_tol)?;
         self.index_slots();
         self.symmetrise_neighbors();
+        self.route = Route::Grid;
         Ok(())
     }
 
-    /// `slot_of` from the blocks.
+    /// `slot_of` from the blocks (for a route other than the mesh's, or a new mesh).
     fn index_slots(&mut self) {
+        self.indexed_epoch = None;
         for (c, block) in self.blocks[..self.used].iter().enumerate() {
             for (s, slot) in block.slots.iter().enumerate() {
                 self.slot_of[slot.robot] = (c as u32, s as u32);
