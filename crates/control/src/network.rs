@@ -214,15 +214,28 @@ impl<S: SensoryFunction> Dynamics for CoverageNetwork<S> {
     }
 
     fn after_step(&mut self, x: &mut [f64]) {
-        for c in x.chunks_exact_mut(2) {
+        // Per robot, in parallel; the count of projections is an integer sum (exact, so
+        // independent of how the work was split).
+        let region = &self.region;
+        let project = |c: &mut [f64]| {
             let p = Point::new(c[0], c[1]);
-            if !self.region.contains(p) {
-                let q = self.region.closest_point(p);
+            if region.contains(p) {
+                0
+            } else {
+                let q = region.closest_point(p);
                 c[0] = q.x;
                 c[1] = q.y;
-                self.projections += 1;
+                1
             }
-        }
+        };
+        self.projections += if x.len() < 2 * PARALLEL_MIN_ROBOTS {
+            x.chunks_exact_mut(2).map(project).sum::<usize>()
+        } else {
+            x.par_chunks_exact_mut(2)
+                .with_min_len(PARALLEL_MIN_ROBOTS / 2)
+                .map(project)
+                .sum::<usize>()
+        };
     }
 }
 
@@ -236,16 +249,32 @@ pub fn positions_in_region(
     stride: usize,
     out: &mut Vec<Point>,
 ) {
-    out.clear();
-    out.extend(state.chunks_exact(stride).map(|c| {
+    let position = |c: &[f64]| {
         let p = Point::new(c[0], c[1]);
         if region.contains(p) {
             p
         } else {
             region.closest_point(p)
         }
-    }));
+    };
+    out.clear();
+    if state.len() < stride * PARALLEL_MIN_ROBOTS {
+        out.extend(state.chunks_exact(stride).map(position));
+    } else {
+        // In place (rayon writes an indexed iterator into the reserved capacity).
+        out.par_extend(
+            state
+                .par_chunks_exact(stride)
+                .with_min_len(PARALLEL_MIN_ROBOTS / 2)
+                .map(position),
+        );
+    }
 }
+
+/// Below this many robots the O(n) bookkeeping passes (positions from the state, the
+/// projection back onto Q) run on the calling thread: a parallel call costs a few
+/// microseconds of scheduling, more than such a pass.
+const PARALLEL_MIN_ROBOTS: usize = 8192;
 
 /// A validated non-adaptive run: the network, its stepper and its state.
 pub struct NonAdaptiveSimulation<S: SensoryFunction> {
