@@ -10,17 +10,23 @@
 //! final as soon as every robot within the *security radius* `2 R_i` has been used.
 //!
 //! The global partition (n >= 3) first triangulates the generators (Delaunay, exact
-//! predicates, in Hilbert-curve order: [`crate::delaunay`]). A Voronoi vertex is the
-//! circumcentre of a Delaunay triangle and the bounded Voronoi neighbours of a site are
-//! among its Delaunay neighbours, so most cells need no clipping at all: an interior
-//! site whose circumcentres are all inside Q has the fan of its circumcentres as its
-//! cell. Cells reaching the boundary of Q are that fan clipped by Q's edges (when every
-//! circumcentre is near Q, hence accurate) or, for hull sites, Q clipped by the bisectors
-//! of the Delaunay neighbours only. When the triangulation cannot be used (fewer than
-//! three generators, all collinear, coincident or duplicate generators, which must be
-//! reported) the partition falls back to clipping each cell by the robots found with a
-//! uniform bucket grid (about two generators per bucket), expected O(n) after an O(n)
-//! bucket sort, which also produces the errors.
+//! predicates, in Hilbert-curve order: [`crate::delaunay`]), or carries the last
+//! triangulation to the new positions when only the positions changed (a control
+//! step). A Voronoi vertex is the circumcentre of a Delaunay triangle and the bounded
+//! Voronoi neighbours of a site are among its Delaunay neighbours, so most cells need no
+//! clipping at all: an interior site whose circumcentres are all inside Q has the fan of
+//! its circumcentres as its cell. Cells reaching the boundary of Q are that fan clipped
+//! by Q's edges (when every circumcentre is near Q, hence accurate) or, for hull sites,
+//! Q clipped by the bisectors of the Delaunay neighbours only. The cells are computed in
+//! parallel, in fixed blocks of sites ([`block`]). Generators that all lie on one line
+//! have slabs for cells, from their order along it ([`from_line`]). Coincident or equal
+//! generators are reported from the triangulation (or the line). Fewer than three
+//! generators, or the triangulation's safety net, take the fallback: each cell clipped
+//! by the robots found with a uniform bucket grid (about two generators per bucket),
+//! expected O(n) after an O(n) bucket sort, for well-spread generators.
+//!
+//! Routes, in [`VoronoiPartition::route`] terms: [`Route::Delaunay`],
+//! [`Route::CarriedDelaunay`], [`Route::Collinear`], [`Route::Grid`].
 
 mod block;
 mod cell;

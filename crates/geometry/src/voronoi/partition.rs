@@ -18,18 +18,23 @@ use rayon::prelude::*;
 /// generators whose cells share an edge of positive length with V_i (longer than
 /// `Tolerances::edge_length × scale(Q)`), and the relation is symmetric by construction.
 ///
-/// Computed through the Delaunay triangulation (insertion in bucketed Hilbert order:
-/// expected O(n) for well-spread generators, slower for strongly clustered ones), with
-/// the bucket-grid clipping route as the fallback; see the module documentation. Cells that are fans of
-/// circumcentres start at their lexicographically smallest vertex and every circumcentre
-/// is computed from the positions of its triangle only, so cells do not depend on the
-/// order of the generators (bit for bit, for inputs without four cocircular generators).
+/// Computed through the Delaunay triangulation (insertion in bucketed Hilbert order, or
+/// along the principal axis of nearly collinear generators: expected O(n) for
+/// well-spread generators), carried from one [`VoronoiPartition::recompute`] to the
+/// next when only the positions change ([`Triangulation`]), with the collinear route for
+/// generators on one line and the bucket-grid clipping route as the fallback; see the
+/// module documentation and [`Route`]. Cells that are fans of circumcentres start at
+/// their lexicographically smallest vertex and every circumcentre is computed from the
+/// positions of its triangle only, so cells do not depend on the order of the
+/// generators (bit for bit, for inputs without four cocircular generators), nor on the
+/// number of threads (the parallel passes run in fixed blocks).
 ///
 /// # Edge cases
 /// - n = 1: the cell is Q; no neighbours; it touches the boundary.
 /// - n = 2, collinear generators, generators on the boundary of Q (within
 ///   `Tolerances::boundary × scale`): handled like any other input; cells of collinear
-///   generators are strips bounded by parallel bisectors.
+///   generators are strips bounded by parallel bisectors (O(n log n): sorted along the
+///   line), cells of generators collinear up to rounding come from the triangulation.
 /// - Cocircular generators (a regular lattice): the exact diagram has vertices where four
 ///   or more cells meet; cells touching only at such a point are not neighbours.
 /// - Generators closer than `Tolerances::coincident × scale` (1e-12 relative) or equal:
