@@ -1,22 +1,20 @@
 //! Adaptive subdivision of the fan's triangles until a relative tolerance is met.
 
 use crate::QuadratureError;
-use crate::rules::{ADAPTIVE_DEGREES, Report};
-use crate::triangle_tables::{TriangleRule, xiao_gimbutas};
+use crate::evaluator::TriangleEvaluator;
+use crate::report::Report;
+use crate::triangle_tables::xiao_gimbutas;
 use ladybug_geometry::{Point, PolygonView};
+
+/// Lower and higher degree of the adaptive rule's error estimate: each triangle is
+/// integrated by both, the difference estimates the error of the lower one (so the
+/// estimate is pessimistic for the returned, higher-degree value). 25 + 49 points.
+pub const ADAPTIVE_DEGREES: (u32, u32) = (10, 15);
 
 struct Piece {
     tri: [Point; 3],
     /// Offset of this piece's data in the flat buffers (`dim` values each).
     slot: usize,
-}
-
-/// How the adaptive rule evaluates one triangle: `with_abs(rule, tri, acc, abs)` adds the
-/// rule's integral to `acc` and a measure of `∫|f|` to `abs`; `plain(rule, tri, acc)` adds
-/// the integral only.
-pub(crate) trait TriangleEvaluator {
-    fn with_abs(&mut self, t: &TriangleRule, tri: [Point; 3], acc: &mut [f64], abs: &mut [f64]);
-    fn plain(&mut self, t: &TriangleRule, tri: [Point; 3], acc: &mut [f64]);
 }
 
 /// See [`crate::Rule::Adaptive`]. Allocates its working lists once per call (not per

@@ -46,13 +46,14 @@
 mod adaptive;
 mod coverage;
 mod error;
+mod evaluator;
 pub mod exact;
+mod report;
 mod rules;
 pub mod triangle_tables;
 
+pub use adaptive::ADAPTIVE_DEGREES;
 pub use coverage::{CoverageMoments, coverage_moments, coverage_moments_batched};
 pub use error::QuadratureError;
-pub use rules::{
-    ADAPTIVE_DEGREES, BATCH, MAX_DEGREE, PointBatch, Report, Rule, batch_dot, integrate,
-    integrate_batched,
-};
+pub use report::Report;
+pub use rules::{BATCH, MAX_DEGREE, PointBatch, Rule, batch_dot, integrate, integrate_batched};

@@ -1,17 +1,13 @@
 //! The integration rules and the one-pass integrator.
 
 use crate::QuadratureError;
-use crate::adaptive::TriangleEvaluator;
+use crate::evaluator::TriangleEvaluator;
+use crate::report::Report;
 use crate::triangle_tables::{TriangleRule, XIAO_GIMBUTAS, xiao_gimbutas};
 use ladybug_geometry::{Point, PolygonView, Vector};
 
 /// Highest tabulated triangle degree.
 pub const MAX_DEGREE: u32 = 30;
-
-/// Lower and higher degree of the adaptive rule's error estimate: each triangle is
-/// integrated by both, the difference estimates the error of the lower one (so the
-/// estimate is pessimistic for the returned, higher-degree value). 25 + 49 points.
-pub const ADAPTIVE_DEGREES: (u32, u32) = (10, 15);
 
 /// How to integrate over a convex cell.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -90,16 +86,6 @@ fn table(degree: u32) -> Result<&'static TriangleRule, QuadratureError> {
         degree,
         max: XIAO_GIMBUTAS.last().map_or(0, |r| r.degree),
     })
-}
-
-/// What an integration cost, and (adaptive rule) how accurate it is believed to be.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Report {
-    /// Integrand evaluations.
-    pub evaluations: usize,
-    /// The adaptive rule's final relative error estimate (max over components);
-    /// `None` for fixed rules.
-    pub error_estimate: Option<f64>,
 }
 
 /// Integrate a vector-valued integrand over a convex cell in one pass.
