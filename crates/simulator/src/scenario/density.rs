@@ -1,0 +1,35 @@
+//! The true density of a validated scenario, either form, as one `SensoryFunction`.
+
+use ladybug_control::{BasisDensity, GaussianMixture, SensoryFunction};
+use ladybug_geometry::{ConvexPolygon, Point};
+use ladybug_quadrature::{BATCH, PointBatch};
+
+/// The true density, either form.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Density {
+    /// A Gaussian mixture (eq. 11).
+    Mixture(GaussianMixture),
+    /// A basis network with true parameters (eq. 12).
+    Basis(BasisDensity),
+}
+
+impl SensoryFunction for Density {
+    fn value(&self, q: Point) -> f64 {
+        match self {
+            Density::Mixture(d) => d.value(q),
+            Density::Basis(d) => d.value(q),
+        }
+    }
+    fn values(&self, batch: &PointBatch, out: &mut [f64; BATCH]) {
+        match self {
+            Density::Mixture(d) => d.values(batch, out),
+            Density::Basis(d) => d.values(batch, out),
+        }
+    }
+    fn lower_bound_on(&self, q: &ConvexPolygon) -> (f64, Point) {
+        match self {
+            Density::Mixture(d) => d.lower_bound_on(q),
+            Density::Basis(d) => d.lower_bound_on(q),
+        }
+    }
+}
