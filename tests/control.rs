@@ -8,7 +8,7 @@ use ladybug_control::{
     perpendicular, values_per_point,
 };
 use ladybug_geometry::{ConvexPolygon, Point, Vector, VoronoiPartition};
-use ladybug_quadrature::{BATCH, PointBatch, Rule};
+use ladybug_quadrature::{BATCH, DensityScale, PointBatch, Rule};
 use ladybug_testkit::strategies::{config, point_in, region_and_generators, seeded_points};
 use proptest::prelude::*;
 
@@ -31,6 +31,10 @@ impl SensoryFunction for Quadratic {
     /// `φ ≥ 1` everywhere (c ≥ 0), attained at `m` (or approached, if m is outside).
     fn lower_bound_on(&self, _: &ConvexPolygon) -> (f64, Point) {
         (1.0, self.m)
+    }
+    /// A polynomial has no Gaussian length scale (`Rule::Auto` is the adaptive rule).
+    fn length_scales(&self) -> Option<DensityScale<'_>> {
+        None
     }
 }
 

@@ -1569,6 +1569,8 @@ fn check_batched_polynomial(
         Rule::Triangle { degree } => degree,
         Rule::Adaptive { .. } => ladybug_quadrature::ADAPTIVE_DEGREES.0,
         Rule::PaperGrid => return Ok(0.0),
+        // (Resolved per cell from a density's scale; not among this test's rules.)
+        Rule::Auto { .. } | Rule::Cell(_) => return Ok(0.0),
     };
     if d <= exact_degree {
         let nv = cell.vertices().len() as f64;

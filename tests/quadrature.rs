@@ -406,3 +406,378 @@ proptest! {
         }
     }
 }
+
+// ---------------------------------------------------------------------------------------
+// The accuracy-driven rule (`Rule::Auto`) and the round-off floor (issues 11 and 15).
+// ---------------------------------------------------------------------------------------
+
+mod auto_rule {
+    use super::*;
+    use ladybug_control::{BasisNetwork, GaussianMixture, SensoryFunction, cell_coverage};
+    use ladybug_quadrature::{
+        CoverageMoments, DEFAULT_TOLERANCE, DensityScale, GaussianTerm, coverage_moments_batched,
+    };
+    use ladybug_testkit::strategies::seeded_points;
+
+    /// The controllers' route: `Rule::for_cell` with the density's scale, then the batched
+    /// moments (what `cell_coverage` does, keeping the report).
+    fn moments(
+        cell: PolygonView<'_>,
+        p: Point,
+        rule: &Rule,
+        phi: &dyn SensoryFunction,
+    ) -> CoverageMoments {
+        let r = rule.for_cell(cell, phi.length_scales().as_ref());
+        coverage_moments_batched(cell, p, &r, |b, out| phi.values(b, out)).unwrap()
+    }
+
+    /// Exact mass and centroid of `offset + Σ peak_j G_j` over a polygon (the oracle: Owen's
+    /// T and erf, no quadrature; the constant's moments about a vertex by Green's theorem).
+    fn exact(vertices: &[Point], scale: &DensityScale<'_>) -> (f64, Point) {
+        let o = vertices[0];
+        let cell = ConvexPolygon::new(vertices).unwrap();
+        let pm = polygon_moments(cell.view(), o);
+        let (mut m, mut l) = (
+            scale.offset * pm.area,
+            (pm.first + o.coords * pm.area) * scale.offset,
+        );
+        for t in scale.terms {
+            m += t.peak * gaussian_exact::mass(vertices, t.mean, t.sigma);
+            l += gaussian_exact::first_moment(vertices, t.mean, t.sigma) * t.peak;
+        }
+        (m, Point::from(l / m))
+    }
+
+    /// The paper's two densities on the unit square: eq. 11, and eq. 35 with the paper's
+    /// a = [a_min, 100, a_min, …, a_min, 100], a_min = 0.1.
+    fn paper_densities() -> Vec<(&'static str, Box<dyn SensoryFunction>)> {
+        let mut a = vec![0.1; 10];
+        a[1] = 100.0;
+        a[9] = 100.0;
+        let basis = BasisNetwork::paper().with_parameters(a, 0.1).unwrap();
+        vec![
+            ("eq. 11", Box::new(GaussianMixture::paper())),
+            ("eq. 35", Box::new(basis)),
+        ]
+    }
+
+    /// `n` robots uniform in the unit square (seeded), then `iterations` Lloyd steps under
+    /// the paper's mixture (each robot to its centroid, degree 20): a "real" partition,
+    /// near the centroidal configurations the controllers converge to.
+    fn lloyd(n: usize, seed: u64, iterations: usize) -> (Vec<Point>, VoronoiPartition) {
+        let q = ConvexPolygon::unit_square();
+        let mut p = seeded_points(&q, n, seed);
+        let mut v = VoronoiPartition::new(&q, &p).unwrap();
+        let rule = Rule::triangle(20).unwrap();
+        for _ in 0..iterations {
+            for (i, pi) in p.iter_mut().enumerate() {
+                *pi = coverage_moments(v.cell(i), *pi, &rule, paper_phi)
+                    .unwrap()
+                    .centroid;
+            }
+            v.recompute(&q, &p).unwrap();
+        }
+        (p, v)
+    }
+
+    /// Every cell of real 10- and 1000-robot partitions (Lloyd-relaxed), and of a
+    /// 10⁵-robot one (uniform: the start of a large run), meets the tolerance in centroid
+    /// (relative to the cell's size, twice the largest robot-to-vertex distance, as
+    /// `docs/quadrature.md` measures it) and in relative mass, for both paper densities.
+    /// The reference is the exact oracle (Owen's T and erf, accurate to ~1e-15 relative,
+    /// 1e-14 for the first moment of the smallest cells) for every cell up to 1000 robots
+    /// and every 997th of the 10⁵; the other 10⁵ cells (radius ≈ 0.015σ) are compared with
+    /// degree 15, whose error there is below 1e-30 of the mass (the bound of
+    /// `spec/quadrature.md`), i.e. exact to rounding.
+    #[test]
+    fn auto_meets_its_tolerance_on_real_partitions() {
+        let partitions = [
+            lloyd(10, 2008, 60),
+            lloyd(1000, 2008, 10),
+            lloyd(100_000, 7, 0),
+        ];
+        let rules = [
+            Rule::auto(1e-6).unwrap(),
+            Rule::auto(DEFAULT_TOLERANCE).unwrap(),
+        ];
+        let mut checked = 0usize;
+        for (name, phi) in paper_densities() {
+            let scale = phi.length_scales().expect("a Gaussian density has a scale");
+            for (p, v) in &partitions {
+                let n = p.len();
+                for (i, &pi) in p.iter().enumerate() {
+                    let cell = v.cell(i);
+                    let (mass, centroid) = if n <= 1000 || i % 997 == 0 {
+                        exact(cell.vertices(), &scale)
+                    } else {
+                        let r = coverage_moments(cell, pi, &Rule::triangle(15).unwrap(), |q| {
+                            phi.value(q)
+                        })
+                        .unwrap();
+                        (r.mass, r.centroid)
+                    };
+                    let size = 2.0 * cell.max_distance_from(pi);
+                    for rule in &rules {
+                        let Rule::Auto { tolerance: tol } = *rule else {
+                            unreachable!()
+                        };
+                        let got = moments(cell, pi, rule, phi.as_ref());
+                        let estimate = got.report.error_estimate.unwrap();
+                        assert!(
+                            estimate <= tol && !got.report.at_floor,
+                            "{name} n={n} cell {i}"
+                        );
+                        let (ce, me) = (
+                            (got.centroid - centroid).norm() / size,
+                            ((got.mass - mass) / mass).abs(),
+                        );
+                        assert!(
+                            ce <= tol && me <= tol,
+                            "{name} n={n} cell {i} tol {tol:e}: centroid {ce:e}, mass {me:e}"
+                        );
+                        checked += 1;
+                    }
+                }
+            }
+        }
+        assert_eq!(checked, 2 * 2 * (10 + 1000 + 100_000));
+        // The controllers' own route takes the same rule (same bits).
+        let (p, v) = &partitions[1];
+        let phi = GaussianMixture::paper();
+        let rule = Rule::auto(DEFAULT_TOLERANCE).unwrap();
+        for i in (0..p.len()).step_by(97) {
+            let a = cell_coverage(v.cell(i), p[i], &phi, &rule).unwrap();
+            let b = moments(v.cell(i), p[i], &rule, &phi);
+            assert_eq!(a.centroid, b.centroid);
+            assert_eq!(a.evaluations, b.report.evaluations);
+        }
+    }
+
+    /// The a-priori bound (`spec/quadrature.md`: ρ = 0.4, K = 1) holds: on random
+    /// triangles and quadrilaterals (thin ones included) of radius 0.02σ to 4σ at
+    /// distance 0 to 6σ from the Gaussians, with one or two terms and an offset, the
+    /// rule chosen at tolerances 1e-3 … 1e-12 errs by at most its estimate, against the
+    /// exact oracle. (The oracle's own error, ~1e-15 (1 + D²), is far below the
+    /// estimates compared: those under 1e-12 are skipped.)
+    #[test]
+    fn the_a_priori_bound_holds() {
+        let mut s = 0x5eed_u64;
+        let mut next = || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            (s >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (mut compared, mut worst) = (0, 0.0f64);
+        for case in 0..400 {
+            let sigma = 0.05 + next();
+            let r = sigma * 10f64.powf(-1.7 + 2.3 * next());
+            let d = sigma * 6.0 * next();
+            let a = std::f64::consts::TAU * next();
+            let centre = Point::new(0.5 + d * a.cos(), 0.5 + d * a.sin());
+            let thin = if case % 3 == 0 {
+                0.03 + 0.2 * next()
+            } else {
+                0.3 + 0.7 * next()
+            };
+            let rot = std::f64::consts::TAU * next();
+            let k = 3 + case % 2;
+            let mut angles: Vec<f64> = (0..k).map(|_| std::f64::consts::TAU * next()).collect();
+            angles.sort_by(f64::total_cmp);
+            let pts: Vec<Point> = angles
+                .iter()
+                .map(|&t| {
+                    let (x, y) = (r * t.cos(), r * thin * t.sin());
+                    centre
+                        + Vector::new(x * rot.cos() - y * rot.sin(), x * rot.sin() + y * rot.cos())
+                })
+                .collect();
+            let Ok(cell) = ConvexPolygon::new(&pts) else {
+                continue;
+            };
+            let terms = [
+                GaussianTerm {
+                    mean: Point::new(0.5, 0.5),
+                    sigma,
+                    peak: 1.0 + 9.0 * next(),
+                },
+                GaussianTerm {
+                    mean: Point::new(0.5 + sigma * next(), 0.5 - 2.0 * sigma * next()),
+                    sigma: sigma * (0.7 + 0.6 * next()),
+                    peak: if case % 4 == 0 { 0.0 } else { 5.0 * next() },
+                },
+            ];
+            let scale = DensityScale {
+                offset: if case % 5 == 0 { 0.3 } else { 0.0 },
+                terms: &terms,
+            };
+            let phi = |q: Point| {
+                scale.offset
+                    + terms
+                        .iter()
+                        .map(|t| {
+                            t.peak
+                                * (-(q - t.mean).norm_squared() / (2.0 * t.sigma * t.sigma)).exp()
+                        })
+                        .sum::<f64>()
+            };
+            let (mass, centroid) = exact(cell.vertices(), &scale);
+            let p = cell.vertices()[0];
+            let size = 2.0 * cell.view().max_distance_from(p);
+            for tol in [1e-3, 1e-5, 1e-7, 1e-9, 1e-11, 1e-12] {
+                let rule = Rule::auto(tol).unwrap().for_cell(cell.view(), Some(&scale));
+                let Rule::Cell(c) = rule else {
+                    panic!("a cell rule")
+                };
+                let Some(choice) = c.choice() else { continue };
+                let got = coverage_moments(cell.view(), p, &rule, phi).unwrap();
+                let estimate = choice.estimate();
+                assert_eq!(got.report.error_estimate, Some(estimate));
+                if estimate < 1e-12 {
+                    continue;
+                }
+                let err =
+                    ((got.centroid - centroid).norm() / size).max(((got.mass - mass) / mass).abs());
+                worst = worst.max(err / estimate);
+                compared += 1;
+                assert!(
+                    err <= estimate,
+                    "case {case}: r/σ {:.3}, D/σ {:.2}, thin {thin:.2}, degree {} levels {}: error {err:e} > estimate {estimate:e}",
+                    r / sigma,
+                    d / sigma,
+                    choice.degree(),
+                    choice.levels()
+                );
+            }
+        }
+        // Not vacuous: many comparisons, and the bound is not absurdly loose everywhere.
+        assert!(compared > 400, "{compared} comparisons");
+        assert!(
+            worst > 1e-4,
+            "the bound is never within 1e4 of the error ({worst:e})"
+        );
+    }
+
+    /// A cell-relative reference: the cell in coordinates about the robot `p` (differences
+    /// of nearby doubles are exact), the density evaluated there as
+    /// `offset + Σ peak exp(−|(p − μ) + x|²/(2σ²))` (`p − μ` rounded once: a shift of the
+    /// density by ~1e-16, invisible at the cell's scale), by degree 30 on the fan split
+    /// `levels` times. Returns the mass and the centroid minus `p`: accurate relative to the
+    /// cell's own size, which no absolute oracle is for a 1e-9 cell at 0.3.
+    fn local_reference(cell: PolygonView<'_>, p: Point, scale: &DensityScale<'_>) -> (f64, Vector) {
+        let local: Vec<Point> = cell.vertices().iter().map(|v| Point::from(v - p)).collect();
+        let shifts: Vec<Vector> = scale.terms.iter().map(|t| p - t.mean).collect();
+        let size = 2.0 * cell.max_distance_from(p);
+        let levels = if size > 0.05 { 3 } else { 0 };
+        let (mut m, mut l) = (0.0, Vector::zeros());
+        let mut tris: Vec<[Point; 3]> = (1..local.len() - 1)
+            .map(|k| [local[0], local[k], local[k + 1]])
+            .collect();
+        for _ in 0..levels {
+            let mid = |a: Point, b: Point| Point::from((a.coords + b.coords) * 0.5);
+            tris = tris
+                .into_iter()
+                .flat_map(|[a, b, c]| {
+                    let (ab, bc, ca) = (mid(a, b), mid(b, c), mid(c, a));
+                    [[a, ab, ca], [ab, b, bc], [ca, bc, c], [ab, bc, ca]]
+                })
+                .collect();
+        }
+        let rule = Rule::triangle(30).unwrap();
+        for tri in tris {
+            let Ok(t) = ConvexPolygon::new(&tri) else {
+                continue;
+            };
+            let mut acc = [0.0; 3];
+            integrate(t.view(), &rule, &mut acc, |x, w, out: &mut [f64]| {
+                let mut phi = scale.offset;
+                for (term, s) in scale.terms.iter().zip(&shifts) {
+                    let d = s + x.coords;
+                    phi += term.peak * (-d.norm_squared() / (2.0 * term.sigma * term.sigma)).exp();
+                }
+                out[0] += w * phi;
+                out[1] += w * phi * x.x;
+                out[2] += w * phi * x.y;
+            })
+            .unwrap();
+            m += acc[0];
+            l += Vector::new(acc[1], acc[2]);
+        }
+        (m, l / m)
+    }
+
+    /// Robots launched from one spot (issue 15): clustered in boxes of side 1e-3 … 1e-9,
+    /// their cells tiny, coordinates ~0.3, and the outer cells thin wedges out to ∂Q. At a
+    /// tolerance of 1e-11 both the adaptive and the accuracy-driven rule answer (they used
+    /// to exhaust the adaptive budget), each within its reported estimate of a reference
+    /// accurate relative to the cell, and say when the tolerance was below the floor.
+    #[test]
+    fn tiny_cells_stop_at_their_floor() {
+        let q = ConvexPolygon::unit_square();
+        let densities: Vec<(&str, Box<dyn SensoryFunction>)> = vec![
+            ("eq. 11", Box::new(GaussianMixture::paper())),
+            (
+                "offset + one Gaussian",
+                Box::new(
+                    GaussianMixture::new(
+                        0.5,
+                        vec![ladybug_control::Gaussian {
+                            mean: Point::new(0.3, 0.4),
+                            sigma: 0.18,
+                            weight: 100.0,
+                        }],
+                    )
+                    .unwrap(),
+                ),
+            ),
+        ];
+        let tol = 1e-11;
+        let (mut at_floor, mut cells) = ([0usize; 2], 0usize);
+        for side in [1e-3, 1e-5, 1e-7, 1e-9] {
+            for (corner, n) in [(Point::new(0.3, 0.3), 40), (Point::new(0.71, 0.52), 12)] {
+                let bx =
+                    ConvexPolygon::rectangle(corner.x, corner.y, corner.x + side, corner.y + side)
+                        .unwrap();
+                let p = seeded_points(&bx, n, 15);
+                let v = VoronoiPartition::new(&q, &p).unwrap();
+                for (name, phi) in &densities {
+                    let scale = phi.length_scales().unwrap();
+                    for (i, &pi) in p.iter().enumerate() {
+                        let cell = v.cell(i);
+                        let size = 2.0 * cell.max_distance_from(pi);
+                        let (m_ref, c_ref) = local_reference(cell, pi, &scale);
+                        for (k, rule) in [Rule::auto(tol).unwrap(), Rule::adaptive(tol).unwrap()]
+                            .iter()
+                            .enumerate()
+                        {
+                            let got = moments(cell, pi, rule, phi.as_ref());
+                            let est = got.report.error_estimate.unwrap();
+                            let ce = ((got.centroid - pi) - c_ref).norm() / size;
+                            let me = ((got.mass - m_ref) / m_ref).abs();
+                            // Auto's estimate bounds the centroid (relative to the size) and the
+                            // mass; the adaptive one is per component relative to ∫|f_c|, so the
+                            // centroid is within 2 est of the size (|q − p| ≤ size).
+                            let bound = if k == 0 { est } else { 2.0 * est };
+                            assert!(
+                                me <= est && ce <= bound,
+                                "{name}, box {side:e}, cell {i}, rule {k}: centroid {ce:e}, mass {me:e}, estimate {est:e}"
+                            );
+                            assert_eq!(
+                                got.report.at_floor,
+                                est > tol,
+                                "{name} box {side:e} cell {i} rule {k}"
+                            );
+                            at_floor[k] += usize::from(got.report.at_floor);
+                        }
+                        cells += 1;
+                    }
+                }
+            }
+        }
+        // Not vacuous: the tiny boxes' inner cells are below the floor for both rules.
+        assert!(
+            at_floor[0] > cells / 4 && at_floor[1] > cells / 4,
+            "{at_floor:?} of {cells}"
+        );
+    }
+}

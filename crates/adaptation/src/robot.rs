@@ -5,7 +5,9 @@
 use crate::AdaptationGains;
 use ladybug_control::{BasisNetwork, GainMatrix, effective_exploration_gain};
 use ladybug_geometry::{ConvexPolygon, Point, PolygonView, Vector};
-use ladybug_quadrature::{BATCH, QuadratureError, Rule, batch_dot, integrate_batched};
+use ladybug_quadrature::{
+    BATCH, DensityScale, GaussianTerm, QuadratureError, Rule, batch_dot, integrate_batched,
+};
 
 /// Robot i's learner state as slices of the flat state: `â_i` (m), `Λ_i` (symmetric,
 /// its upper triangle packed: [`packed_len`] numbers, see [`packed_index`]) and `λ_i` (m)
@@ -114,6 +116,8 @@ pub struct RobotWorkspace {
     pub f_times_a: Vec<f64>,
     /// `Σ_j l_ij (â_i − â_j)` of the last call.
     pub consensus: Vec<f64>,
+    /// `φ̂_i`'s terms for the accuracy-driven rule (`Rule::Auto`) of the last call.
+    scale: Vec<GaussianTerm>,
     /// `â̇_pre` of the last call (eq. 22, with the consensus term).
     pub a_pre_rate: Vec<f64>,
 }
@@ -214,9 +218,22 @@ pub fn robot_terms(
     ws.basis_at_position.resize(m, 0.0);
     ws.basis_rows.resize(m, [0.0; BATCH]);
     ws.acc.resize(3 + 2 * m, 0.0);
+    // `Rule::Auto` (and the adaptive rule's floor) per cell, for φ̂_i = K(q)ᵀ â_i: its
+    // tolerance holds for M̂_i and Ĉ_i, and so for ê_i (eq. 17–18).
+    let rule = match ctx.rule {
+        Rule::Auto { .. } | Rule::Adaptive { .. } => {
+            let offset = ctx.basis.scale_terms(l.a_hat, &mut ws.scale);
+            let scale = DensityScale {
+                offset,
+                terms: &ws.scale,
+            };
+            ctx.rule.for_cell(input.cell, Some(&scale))
+        }
+        r => *r,
+    };
     let (rows, acc) = (&mut ws.basis_rows, &mut ws.acc);
     let basis = ctx.basis;
-    integrate_batched(input.cell, ctx.rule, acc, |b, o: &mut [f64]| {
+    integrate_batched(input.cell, &rule, acc, |b, o: &mut [f64]| {
         basis.fill_batch(b, rows);
         let mut phi_hat = [0.0; BATCH];
         for (row, &a) in rows.iter().zip(l.a_hat) {

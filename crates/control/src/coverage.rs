@@ -24,6 +24,9 @@ pub struct CellCoverage {
 /// Robot i's coverage quantities from its own cell and position only (the density
 /// evaluated a batch of quadrature points at a time, [`SensoryFunction::values`]).
 ///
+/// `Rule::Auto` (and the adaptive rule's floor) is resolved for this cell from
+/// [`SensoryFunction::length_scales`] (`Rule::for_cell`).
+///
 /// # Errors
 /// [`QuadratureError`] when the integrals fail (e.g. zero mass).
 pub fn cell_coverage(
@@ -32,7 +35,8 @@ pub fn cell_coverage(
     phi: &dyn SensoryFunction,
     rule: &Rule,
 ) -> Result<CellCoverage, QuadratureError> {
-    let m = coverage_moments_batched(cell, position, rule, |b, out| phi.values(b, out))?;
+    let rule = rule.for_cell(cell, phi.length_scales().as_ref());
+    let m = coverage_moments_batched(cell, position, &rule, |b, out| phi.values(b, out))?;
     Ok(CellCoverage {
         mass: m.mass,
         moment: m.moment,

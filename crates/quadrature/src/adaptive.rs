@@ -2,6 +2,7 @@
 
 use crate::QuadratureError;
 use crate::evaluator::TriangleEvaluator;
+use crate::floor::CellShape;
 use crate::report::Report;
 use crate::triangle_tables::xiao_gimbutas;
 use ladybug_geometry::{Point, PolygonView};
@@ -15,14 +16,23 @@ struct Piece {
     tri: [Point; 3],
     /// Offset of this piece's data in the flat buffers (`dim` values each).
     slot: usize,
+    /// How often the fan triangle it came from was split.
+    depth: u32,
 }
 
 /// See [`crate::Rule::Adaptive`]. Allocates its working lists once per call (not per
 /// point).
+///
+/// The goal per component is `max(tolerance, floor)` relative to `∫|f_c|`, where the
+/// floor is the cell's round-off floor (`CellShape::adaptive_floor`, growing with the
+/// pieces' depth and count) plus `density_floor` (the density's part, when the caller
+/// knows it; 0 otherwise): below the floor no subdivision can help, so the rule stops
+/// there and says so (`Report::at_floor`) instead of exhausting its budget.
 pub(crate) fn integrate<E: TriangleEvaluator>(
     cell: PolygonView<'_>,
     tolerance: f64,
     max_evaluations: usize,
+    density_floor: f64,
     out: &mut [f64],
     f: &mut E,
 ) -> Result<Report, QuadratureError> {
@@ -75,10 +85,17 @@ pub(crate) fn integrate<E: TriangleEvaluator>(
     for k in 1..v.len() - 1 {
         let tri = [v[0], v[k], v[k + 1]];
         let slot = evaluate(tri, &mut value, &mut diff, &mut magnitude, &mut free);
-        pieces.push(Piece { tri, slot });
+        pieces.push(Piece {
+            tri,
+            slot,
+            depth: 0,
+        });
         evaluations += per_piece;
     }
+    let shape = CellShape::of(v);
+    let mut depth = 0;
     loop {
+        let goal = tolerance.max(shape.adaptive_floor(depth, pieces.len()) + density_floor);
         // Totals per component.
         let mut estimate: f64 = 0.0;
         let mut worst = (0usize, -1.0f64);
@@ -90,7 +107,7 @@ pub(crate) fn integrate<E: TriangleEvaluator>(
             }
             let rel = if mag > 0.0 { err / mag } else { 0.0 };
             estimate = estimate.max(rel);
-            if rel > tolerance {
+            if rel > goal {
                 for (idx, p) in pieces.iter().enumerate() {
                     let share = diff[p.slot + c] / mag;
                     if share > worst.1 {
@@ -99,16 +116,20 @@ pub(crate) fn integrate<E: TriangleEvaluator>(
                 }
             }
         }
-        if estimate <= tolerance {
+        if estimate <= goal {
             out.fill(0.0);
             for p in &pieces {
                 for c in 0..dim {
                     out[c] += value[p.slot + c];
                 }
             }
+            // At the floor the measured difference is round-off noise, which the error
+            // of the returned sums can match: report the floor, a bound of that noise.
+            let at_floor = estimate > tolerance;
             return Ok(Report {
                 evaluations,
-                error_estimate: Some(estimate),
+                error_estimate: Some(if at_floor { goal } else { estimate }),
+                at_floor,
             });
         }
         if evaluations + 4 * per_piece > max_evaluations {
@@ -121,7 +142,9 @@ pub(crate) fn integrate<E: TriangleEvaluator>(
         let Piece {
             tri: [a, b, c],
             slot,
+            depth: parent,
         } = pieces.swap_remove(worst.0);
+        depth = depth.max(parent + 1);
         free.push(slot);
         let (ab, bc, ca) = (
             Point::from((a.coords + b.coords) * 0.5),
@@ -130,7 +153,11 @@ pub(crate) fn integrate<E: TriangleEvaluator>(
         );
         for tri in [[a, ab, ca], [ab, b, bc], [ca, bc, c], [ab, bc, ca]] {
             let slot = evaluate(tri, &mut value, &mut diff, &mut magnitude, &mut free);
-            pieces.push(Piece { tri, slot });
+            pieces.push(Piece {
+                tri,
+                slot,
+                depth: parent + 1,
+            });
         }
         evaluations += 4 * per_piece;
     }

@@ -44,16 +44,21 @@
 //! | "a 7×7 grid" (sec. III-B) | [`Rule::PaperGrid`] |
 
 mod adaptive;
+mod auto;
 mod coverage;
 mod error;
 mod evaluator;
 pub mod exact;
+mod floor;
 mod report;
 mod rules;
+mod scale;
 pub mod triangle_tables;
 
 pub use adaptive::ADAPTIVE_DEGREES;
+pub use auto::{CellRule, Choice, DEFAULT_TOLERANCE, MAX_LEVELS};
 pub use coverage::{CoverageMoments, coverage_moments, coverage_moments_batched};
 pub use error::QuadratureError;
 pub use report::Report;
 pub use rules::{BATCH, MAX_DEGREE, PointBatch, Rule, batch_dot, integrate, integrate_batched};
+pub use scale::{DensityScale, GaussianTerm};

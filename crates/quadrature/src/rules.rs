@@ -1,6 +1,7 @@
 //! The integration rules and the one-pass integrator.
 
 use crate::QuadratureError;
+use crate::auto::CellRule;
 use crate::evaluator::TriangleEvaluator;
 use crate::report::Report;
 use crate::triangle_tables::{TriangleRule, XIAO_GIMBUTAS, xiao_gimbutas};
@@ -39,6 +40,23 @@ pub enum Rule {
     /// weight, so that the mass stays positive. Kept to reproduce the paper, not as a
     /// default.
     PaperGrid,
+    /// The accuracy-driven rule: for each cell, the cheapest triangle rule (degree, and
+    /// where degree 30 would not do a fixed subdivision of the fan) whose a-priori bound
+    /// keeps the centroid within `tolerance` of the cell's size and the mass within
+    /// `tolerance` relative, chosen from the density's Gaussian terms by
+    /// [`Rule::for_cell`] (`spec/quadrature.md`). Where the tolerance is below the cell's
+    /// round-off floor it aims at the floor and says so ([`Report::at_floor`]).
+    ///
+    /// It needs the density's terms: integrated without [`Rule::for_cell`] (or for a
+    /// density with no known scale) it is the adaptive rule at `tolerance / 2` (whose
+    /// per-component relative tolerance implies the same centroid and mass bounds).
+    Auto {
+        /// Centroid error relative to the cell's size, and mass error relative.
+        tolerance: f64,
+    },
+    /// A rule resolved for one cell by [`Rule::for_cell`] (what [`Rule::Auto`] chose, or
+    /// the adaptive rule told the density's round-off floor).
+    Cell(CellRule),
 }
 
 impl Default for Rule {
@@ -78,6 +96,17 @@ impl Rule {
             tolerance,
             max_evaluations: 1_000_000,
         })
+    }
+
+    /// The accuracy-driven rule ([`Rule::Auto`]) at `tolerance`, validated
+    /// ([`crate::DEFAULT_TOLERANCE`] is the default of the built-in scenarios and of
+    /// `ladybug cells`).
+    ///
+    /// # Errors
+    /// [`QuadratureError::InvalidTolerance`] unless `tolerance` is positive and finite.
+    pub fn auto(tolerance: f64) -> Result<Self, QuadratureError> {
+        Self::adaptive(tolerance)?;
+        Ok(Rule::Auto { tolerance })
     }
 }
 
@@ -231,7 +260,7 @@ where
 
 /// What the rules need from an integrand: one tabulated triangle, and the points of the
 /// paper's grid.
-trait Integrand: TriangleEvaluator {
+pub(crate) trait Integrand: TriangleEvaluator {
     /// Add the integral of one triangle by `t` to `out`.
     fn triangle(
         &mut self,
@@ -273,6 +302,7 @@ fn run<I: Integrand>(
             Report {
                 evaluations: t.points.len() * (v.len() - 2),
                 error_estimate: None,
+                at_floor: false,
             }
         }
         Rule::Adaptive {
@@ -280,9 +310,14 @@ fn run<I: Integrand>(
             max_evaluations,
         } => {
             f.set_bounds(bounds);
-            crate::adaptive::integrate(cell, tolerance, max_evaluations, out, f)?
+            crate::adaptive::integrate(cell, tolerance, max_evaluations, 0.0, out, f)?
         }
         Rule::PaperGrid => paper_grid(cell, bounds, out, f),
+        Rule::Auto { tolerance } => {
+            f.set_bounds(bounds);
+            crate::adaptive::integrate(cell, 0.5 * tolerance, 1_000_000, 0.0, out, f)?
+        }
+        Rule::Cell(c) => crate::auto::integrate(c, cell, bounds, out, f)?,
     };
     if let Some((component, &value)) = out.iter().enumerate().find(|(_, v)| !v.is_finite()) {
         return Err(QuadratureError::NonFinite { component, value });
@@ -536,5 +571,6 @@ fn paper_grid<I: Integrand>(
     Report {
         evaluations,
         error_estimate: None,
+        at_floor: false,
     }
 }

@@ -5,7 +5,7 @@ use crate::ControlError;
 use crate::error::positive;
 use crate::exp::exp;
 use ladybug_geometry::{ConvexPolygon, Point};
-use ladybug_quadrature::{BATCH, PointBatch};
+use ladybug_quadrature::{BATCH, DensityScale, GaussianTerm, PointBatch};
 
 /// The basis-function vector `K(q)` of the matching condition `φ(q) = K(q)ᵀ a` (eq. 12):
 /// an optional constant `1` followed by Gaussians `1/(σ_j √(2π)) exp(−‖q − μ_j‖²/(2σ_j²))`
@@ -332,10 +332,37 @@ impl BasisNetwork {
                 });
             }
         }
+        let mut scale = Vec::with_capacity(self.gaussians.len());
+        let offset = self.scale_terms(&a, &mut scale);
         Ok(BasisDensity {
             network: self.clone(),
             a,
+            offset,
+            scale,
         })
+    }
+
+    /// `φ = K(q)ᵀ a` as the accuracy-driven rule sees it (`Rule::Auto`): the terms
+    /// `a_j / (σ_j √(2π)) exp(−‖q − μ_j‖²/(2σ_j²))` into `out` (cleared first; no
+    /// allocation once it has the capacity), and the constant `a_1` (0 without the
+    /// constant term) returned. For the adaptive law's `φ̂_i = K(q)ᵀ â_i` too.
+    ///
+    /// # Panics
+    /// If `a.len() != self.len()`.
+    pub fn scale_terms(&self, a: &[f64], out: &mut Vec<GaussianTerm>) -> f64 {
+        assert_eq!(a.len(), self.len(), "parameter vector length");
+        let off = usize::from(self.constant);
+        out.clear();
+        out.extend(
+            self.gaussians
+                .iter()
+                .zip(&a[off..])
+                .map(|(g, &aj)| GaussianTerm {
+                    peak: aj * normalisation(g.sigma),
+                    ..g.term()
+                }),
+        );
+        if self.constant { a[0] } else { 0.0 }
     }
 }
 
@@ -345,6 +372,9 @@ impl BasisNetwork {
 pub struct BasisDensity {
     network: BasisNetwork,
     a: Vec<f64>,
+    /// φ's constant and terms as [`SensoryFunction::length_scales`] reports them.
+    offset: f64,
+    scale: Vec<GaussianTerm>,
 }
 
 impl BasisDensity {
@@ -402,5 +432,12 @@ impl SensoryFunction for BasisDensity {
             }
         }
         (c + best.0, best.1)
+    }
+
+    fn length_scales(&self) -> Option<DensityScale<'_>> {
+        Some(DensityScale {
+            offset: self.offset,
+            terms: &self.scale,
+        })
     }
 }

@@ -5,7 +5,7 @@ use crate::ControlError;
 use crate::error::{non_negative, positive};
 use crate::exp::{exp, exp_in_place};
 use ladybug_geometry::{ConvexPolygon, Point};
-use ladybug_quadrature::{BATCH, PointBatch};
+use ladybug_quadrature::{BATCH, DensityScale, GaussianTerm, PointBatch};
 
 /// One Gaussian term `w / (σ √(2π)) exp(−‖q − μ‖² / (2σ²))`, with the paper's (1-D)
 /// normalisation exactly as printed in eq. 11 and eq. 35.
@@ -53,6 +53,15 @@ impl Gaussian {
         dx * dx + dy * dy > r * r
     }
 
+    /// This term as the accuracy-driven rule sees it: peak `w / (σ √(2π))`.
+    pub(super) fn term(&self) -> GaussianTerm {
+        GaussianTerm {
+            mean: self.mean,
+            sigma: self.sigma,
+            peak: self.weight * normalisation(self.sigma),
+        }
+    }
+
     pub(super) fn validate(&self, index: usize) -> Result<(), ControlError> {
         let _ = index;
         if !(self.mean.x.is_finite() && self.mean.y.is_finite()) {
@@ -95,6 +104,8 @@ impl Gaussian {
 pub struct GaussianMixture {
     offset: f64,
     gaussians: Vec<Gaussian>,
+    /// The terms as [`SensoryFunction::length_scales`] reports them.
+    scale: Vec<GaussianTerm>,
 }
 
 impl GaussianMixture {
@@ -108,7 +119,12 @@ impl GaussianMixture {
         for (i, g) in gaussians.iter().enumerate() {
             g.validate(i)?;
         }
-        Ok(Self { offset, gaussians })
+        let scale = gaussians.iter().map(Gaussian::term).collect();
+        Ok(Self {
+            offset,
+            gaussians,
+            scale,
+        })
     }
 
     /// The paper's two-Gaussian density of sec. III-B: weights 100, σ = 0.18, centres
@@ -179,5 +195,12 @@ impl SensoryFunction for GaussianMixture {
             }
         }
         (self.offset + best.0, best.1)
+    }
+
+    fn length_scales(&self) -> Option<DensityScale<'_>> {
+        Some(DensityScale {
+            offset: self.offset,
+            terms: &self.scale,
+        })
     }
 }

@@ -6,7 +6,7 @@
 use crate::ControlError;
 use crate::exp::exp_in_place;
 use ladybug_geometry::{ConvexPolygon, Point};
-use ladybug_quadrature::{BATCH, PointBatch};
+use ladybug_quadrature::{BATCH, DensityScale, PointBatch};
 use std::f64::consts::PI;
 
 mod basis;
@@ -82,6 +82,12 @@ pub trait SensoryFunction: Send + Sync {
     /// [`SensoryFunction::values`]: a sampled bound is valid only for functions whose
     /// minimum lies at the sampled points, so each density states its own.
     fn lower_bound_on(&self, q: &ConvexPolygon) -> (f64, Point);
+
+    /// φ's length scales, for the accuracy-driven rule (`Rule::Auto`, resolved per cell
+    /// by `Rule::for_cell`): φ as `offset + Σ_j peak_j exp(−‖q − μ_j‖²/(2σ_j²))`, or
+    /// `None` when φ has no known length scale (then `auto` is the adaptive rule).
+    /// Required, like [`SensoryFunction::values`], so that no wrapper can forget it.
+    fn length_scales(&self) -> Option<DensityScale<'_>>;
 
     /// `Ok` if `φ` is strictly positive (and finite) on `q`.
     ///

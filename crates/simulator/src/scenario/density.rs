@@ -2,7 +2,7 @@
 
 use ladybug_control::{BasisDensity, GaussianMixture, SensoryFunction};
 use ladybug_geometry::{ConvexPolygon, Point};
-use ladybug_quadrature::{BATCH, PointBatch};
+use ladybug_quadrature::{BATCH, DensityScale, PointBatch};
 
 /// The true density, either form.
 #[derive(Debug, Clone, PartialEq)]
@@ -30,6 +30,12 @@ impl SensoryFunction for Density {
         match self {
             Density::Mixture(d) => d.lower_bound_on(q),
             Density::Basis(d) => d.lower_bound_on(q),
+        }
+    }
+    fn length_scales(&self) -> Option<DensityScale<'_>> {
+        match self {
+            Density::Mixture(d) => d.length_scales(),
+            Density::Basis(d) => d.length_scales(),
         }
     }
 }
