@@ -105,6 +105,8 @@ pub fn builtin(name: &str) -> Option<Scenario> {
             record_every: 10,
             allow_unstable: false,
         },
-        quadrature: QuadratureSpec::Triangle { degree: 20 },
+        // Accuracy-driven at the default tolerance: the paper's 10 robots get high degrees
+        // (cells comparable to σ), `--robots 1000` cheap ones (`docs/quadrature.md`).
+        quadrature: QuadratureSpec::Auto { tolerance: None },
     })
 }

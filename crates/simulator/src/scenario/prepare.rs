@@ -11,7 +11,7 @@ use ladybug_control::{
     BasisNetwork, Gaussian, GaussianMixture, Integrator, LadybugLaw, SensoryFunction,
 };
 use ladybug_geometry::{ConvexPolygon, GeometryError, Point, VoronoiPartition};
-use ladybug_quadrature::Rule;
+use ladybug_quadrature::{DEFAULT_TOLERANCE, Rule};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -233,6 +233,12 @@ impl Scenario {
             QuadratureSpec::Adaptive { tolerance } => Rule::adaptive(tolerance)
                 .map_err(|_| invalid("quadrature.tolerance", tolerance, "positive and finite"))?,
             QuadratureSpec::PaperGrid => Rule::PaperGrid,
+            QuadratureSpec::Auto { tolerance } => {
+                let tolerance = tolerance.unwrap_or(DEFAULT_TOLERANCE);
+                Rule::auto(tolerance).map_err(|_| {
+                    invalid("quadrature.tolerance", tolerance, "positive and finite")
+                })?
+            }
         };
         let integrator = match it.kind {
             IntegratorKind::Euler | IntegratorKind::SemiImplicitEuler => Integrator::Euler,

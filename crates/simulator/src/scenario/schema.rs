@@ -209,6 +209,16 @@ pub enum QuadratureSpec {
     },
     /// The paper's 7 × 7 grid.
     PaperGrid,
+    /// Accuracy-driven: per cell, the triangle-rule degree (and a fixed subdivision where
+    /// degree 30 would not do) chosen a priori from the density's length scales, so that
+    /// the centroid is within `tolerance` of the cell's size and the mass within
+    /// `tolerance` relative (or the cell's round-off floor, when that is larger).
+    Auto {
+        /// Centroid error relative to the cell's size, and mass error relative
+        /// (default `ladybug_quadrature::DEFAULT_TOLERANCE`, 1e-10).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        tolerance: Option<f64>,
+    },
 }
 
 impl Default for QuadratureSpec {
