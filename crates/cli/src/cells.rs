@@ -1,8 +1,9 @@
 //! `ladybug cells`: cells, neighbours, masses, centroids and costs of a configuration.
 
 use crate::CliError;
+use ladybug_control::SensoryFunction;
 use ladybug_geometry::{ConvexPolygon, Point, VoronoiPartition};
-use ladybug_quadrature::{Rule, coverage_moments};
+use ladybug_quadrature::{Rule, coverage_moments_batched};
 use ladybug_simulator::DensitySpec;
 use serde::{Deserialize, Serialize};
 use std::io::Read;
@@ -23,6 +24,12 @@ struct CellOut {
     mass: f64,
     centroid: [f64; 2],
     cost: f64,
+    /// The rule's error estimate (centroid error relative to the cell's size, and mass
+    /// relative; the adaptive fallback's per-component relative estimate).
+    error_estimate: Option<f64>,
+    /// The tolerance was below what floating point can deliver on this cell: the rule
+    /// stopped at the attainable accuracy, `error_estimate` (see `spec/quadrature.md`).
+    at_floor: bool,
 }
 
 #[derive(Serialize)]
@@ -69,18 +76,16 @@ pub fn cells(input: &str, tolerance: f64) -> Result<(), CliError> {
         .density
         .build(&region, None)
         .map_err(|e| bad(e.to_string()))?;
-    let rule =
-        Rule::adaptive(tolerance).map_err(|e| bad(format!("--tolerance {tolerance}: {e}")))?;
+    let rule = Rule::auto(tolerance).map_err(|e| bad(format!("--tolerance {tolerance}: {e}")))?;
     let v =
         VoronoiPartition::new(&region, &positions).map_err(|e| bad(format!("positions: {e}")))?;
     let mut cells = Vec::with_capacity(positions.len());
     let mut total = 0.0;
     for (i, &p) in positions.iter().enumerate() {
         let cell = v.cell(i);
-        let m = coverage_moments(cell, p, &rule, |q| {
-            ladybug_control::SensoryFunction::value(&density, q)
-        })
-        .map_err(|e| CliError::Failure(format!("cell {i}: {e}")))?;
+        let rule = rule.for_cell(cell, density.length_scales().as_ref());
+        let m = coverage_moments_batched(cell, p, &rule, |b, out| density.values(b, out))
+            .map_err(|e| CliError::Failure(format!("cell {i}: {e}")))?;
         total += m.cost;
         cells.push(CellOut {
             vertices: cell.vertices().iter().map(|q| [q.x, q.y]).collect(),
@@ -89,6 +94,8 @@ pub fn cells(input: &str, tolerance: f64) -> Result<(), CliError> {
             mass: m.mass,
             centroid: [m.centroid.x, m.centroid.y],
             cost: m.cost,
+            error_estimate: m.report.error_estimate,
+            at_floor: m.report.at_floor,
         });
     }
     let out = Output { cells, cost: total };

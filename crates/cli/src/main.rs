@@ -76,8 +76,10 @@ enum Command {
     Cells {
         /// Input JSON file, or `-` for standard input.
         input: String,
-        /// Relative accuracy of the cell integrals.
-        #[arg(long, default_value_t = 1e-11)]
+        /// Accuracy of the cell integrals: centroid error relative to the cell's size, and
+        /// mass error relative (the accuracy-driven rule; below a cell's round-off floor,
+        /// the floor, flagged `at_floor`).
+        #[arg(long, default_value_t = ladybug_quadrature::DEFAULT_TOLERANCE)]
         tolerance: f64,
     },
 }

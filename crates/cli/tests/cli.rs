@@ -384,7 +384,7 @@ fn cells_reports_the_partition() {
                     sigma,
                 );
         let mass = c["mass"].as_f64().unwrap();
-        // "a relative accuracy of 1e-10 or better": the default tolerance is 1e-11.
+        // "a relative accuracy of 1e-10 or better": the default tolerance (auto) is 1e-10.
         assert!(
             ((mass - exact) / exact).abs() < 1e-10,
             "mass {mass} vs exact {exact}"
