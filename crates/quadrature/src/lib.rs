@@ -31,6 +31,11 @@
 //!   degree 1 to 30 ([`triangle_tables`]), positive weights, interior points.
 //! - [`Rule::Adaptive`]: subdivision until a relative tolerance is met, with its error
 //!   estimate and evaluation count in the [`Report`].
+//! - [`Rule::Auto`]: per cell, the degree (and fixed subdivision) an a-priori bound says
+//!   the cell needs for a centroid and mass tolerance, from the density's Gaussian terms
+//!   ([`DensityScale`], resolved by [`Rule::for_cell`]).
+//! - Below a cell's round-off floor, the adaptive and accuracy-driven rules stop at the
+//!   floor and say so ([`Report::at_floor`]) instead of failing.
 //! - [`Rule::PaperGrid`]: the paper's 7×7 grid, to reproduce the paper.
 //! - [`exact`]: area, first and second moments (any monomial) by Green's theorem, for
 //!   constant densities and as the test oracle.

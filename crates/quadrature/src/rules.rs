@@ -63,12 +63,12 @@ impl Default for Rule {
     /// The default: the degree-8 triangle rule (16 points per fan triangle), chosen from
     /// the accuracy table in `docs/quadrature.md`. On a real 1000-robot partition under
     /// the paper's density (σ = 0.18) it needs 62 evaluations per cell (the 7×7 grid:
-    /// 36) for a worst centroid error of 2.8e-11 of the cell size (grid: 3e-2).
+    /// 36) for a worst centroid error of 1.3e-11 of the cell size (grid: 3e-2).
     ///
     /// Cells comparable to σ need more: on a 10-robot partition degree 8 leaves 1.5e-5,
-    /// degree 15 1.8e-9, degree 20 8e-13. Choose `Rule::Triangle { degree: 20 }` for
-    /// the paper's 10-robot experiments, or [`Rule::Adaptive`] where a tolerance must be
-    /// guaranteed.
+    /// degree 15 1.1e-9, degree 20 4e-13. [`Rule::Auto`] gives each cell the degree its
+    /// size needs (the built-in scenarios use it), [`Rule::Adaptive`] guarantees a
+    /// tolerance by measurement.
     fn default() -> Self {
         Rule::Triangle { degree: 8 }
     }
