@@ -44,13 +44,19 @@ fn steps_allocate_nothing_in_steady_state() {
         .unwrap();
     pool.install(|| {
         let n = 200;
-        for integrator in [Integrator::Euler, Integrator::Rk4] {
+        // The accuracy-driven rule too: choosing a rule per cell allocates nothing.
+        let auto = Rule::auto(ladybug_quadrature::DEFAULT_TOLERANCE).unwrap();
+        for (integrator, rule) in [
+            (Integrator::Euler, Rule::default()),
+            (Integrator::Rk4, Rule::default()),
+            (Integrator::Euler, auto),
+        ] {
             let law = LadybugLaw::ladybug(1.0, 10.0, n, 3).unwrap();
             let mut sim = NonAdaptiveSimulation::new(
                 ConvexPolygon::unit_square(),
                 &starts(n),
                 GaussianMixture::paper(),
-                Rule::default(),
+                rule,
                 law,
                 integrator,
                 0.005,
@@ -67,37 +73,42 @@ fn steps_allocate_nothing_in_steady_state() {
             });
             assert_eq!(
                 count, 0,
-                "{integrator:?}: {count} allocations in 10 non-adaptive steps"
+                "{integrator:?}, {rule:?}: {count} allocations in 10 non-adaptive steps"
             );
         }
-        let basis = BasisNetwork::paper();
-        let mut a = vec![0.1; 10];
-        a[1] = 100.0;
-        a[9] = 100.0;
-        let law = LadybugLaw::ladybug(1.0, 10.0, n, 3).unwrap();
-        let truth = basis.with_parameters(a.clone(), 0.1).unwrap();
-        let mut sim = AdaptiveSimulation::new(
-            ConvexPolygon::unit_square(),
-            &starts(n),
-            truth,
-            a,
-            basis,
-            AdaptationGains::paper(10),
-            law,
-            Rule::default(),
-            AdaptiveIntegrator::SemiImplicitEuler,
-            0.005,
-            false,
-        )
-        .unwrap();
-        for _ in 0..5 {
-            sim.step().unwrap();
-        }
-        let count = allocations_during(|| {
-            for _ in 0..10 {
+        for rule in [Rule::default(), auto] {
+            let basis = BasisNetwork::paper();
+            let mut a = vec![0.1; 10];
+            a[1] = 100.0;
+            a[9] = 100.0;
+            let law = LadybugLaw::ladybug(1.0, 10.0, n, 3).unwrap();
+            let truth = basis.with_parameters(a.clone(), 0.1).unwrap();
+            let mut sim = AdaptiveSimulation::new(
+                ConvexPolygon::unit_square(),
+                &starts(n),
+                truth,
+                a,
+                basis,
+                AdaptationGains::paper(10),
+                law,
+                rule,
+                AdaptiveIntegrator::SemiImplicitEuler,
+                0.005,
+                false,
+            )
+            .unwrap();
+            for _ in 0..5 {
                 sim.step().unwrap();
             }
-        });
-        assert_eq!(count, 0, "{count} allocations in 10 adaptive steps");
+            let count = allocations_during(|| {
+                for _ in 0..10 {
+                    sim.step().unwrap();
+                }
+            });
+            assert_eq!(
+                count, 0,
+                "{rule:?}: {count} allocations in 10 adaptive steps"
+            );
+        }
     });
 }
