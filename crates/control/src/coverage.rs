@@ -26,6 +26,9 @@ pub struct CellCoverage {
 /// [`SensoryFunction::values_chunk`]; the reduction dispatched once per cell, the density
 /// once per chunk, to the active SIMD level).
 ///
+/// `Rule::Auto` (and the adaptive rule's floor) is resolved for this cell from
+/// [`SensoryFunction::length_scales`] (`Rule::for_cell`).
+///
 /// # Errors
 /// [`QuadratureError`] when the integrals fail (e.g. zero mass).
 pub fn cell_coverage(
@@ -34,7 +37,8 @@ pub fn cell_coverage(
     phi: &dyn SensoryFunction,
     rule: &Rule,
 ) -> Result<CellCoverage, QuadratureError> {
-    let m = coverage_moments_batched(cell, position, rule, |b, out| phi.values_chunk(b, out))?;
+    let rule = rule.for_cell(cell, phi.length_scales().as_ref());
+    let m = coverage_moments_batched(cell, position, &rule, |b, out| phi.values_chunk(b, out))?;
     Ok(CellCoverage {
         mass: m.mass,
         moment: m.moment,

@@ -11,8 +11,9 @@
 //!   one dispatch, for a whole default-rule cell.
 
 use crate::QuadratureError;
-use crate::adaptive::TriangleEvaluator;
-use crate::rules::{Integrand, Report, Rule, mapped, run};
+use crate::evaluator::TriangleEvaluator;
+use crate::report::Report;
+use crate::rules::{Integrand, Rule, mapped, run};
 use crate::simd::{self, Simd, WithSimd};
 use crate::triangle_tables::TriangleRule;
 use ladybug_geometry::{Point, PolygonView};

@@ -31,6 +31,11 @@
 //!   degree 1 to 30 ([`triangle_tables`]), positive weights, interior points.
 //! - [`Rule::Adaptive`]: subdivision until a relative tolerance is met, with its error
 //!   estimate and evaluation count in the [`Report`].
+//! - [`Rule::Auto`]: per cell, the degree (and fixed subdivision) an a-priori bound says
+//!   the cell needs for a centroid and mass tolerance, from the density's Gaussian terms
+//!   ([`DensityScale`], resolved by [`Rule::for_cell`]).
+//! - Below a cell's round-off floor, the adaptive and accuracy-driven rules stop at the
+//!   floor and say so ([`Report::at_floor`]) instead of failing.
 //! - [`Rule::PaperGrid`]: the paper's 7×7 grid, to reproduce the paper.
 //! - [`exact`]: area, first and second moments (any monomial) by Green's theorem, for
 //!   constant densities and as the test oracle.
@@ -44,14 +49,21 @@
 //! | "a 7×7 grid" (sec. III-B) | [`Rule::PaperGrid`] |
 
 mod adaptive;
+mod auto;
 mod batched;
 mod coverage;
 mod error;
+mod evaluator;
 pub mod exact;
+mod floor;
+mod report;
 mod rules;
+mod scale;
 pub mod simd;
 pub mod triangle_tables;
 
+pub use adaptive::ADAPTIVE_DEGREES;
+pub use auto::{CellRule, Choice, DEFAULT_TOLERANCE, MAX_LEVELS};
 pub use batched::{
     BATCH, CHUNK, PointBatch, batch_dot, integrate_batched, integrate_batched_at,
     integrate_chunked, integrate_chunked_at,
@@ -60,4 +72,6 @@ pub use coverage::{
     CoverageMoments, coverage_moments, coverage_moments_batched, coverage_moments_batched_at,
 };
 pub use error::QuadratureError;
-pub use rules::{ADAPTIVE_DEGREES, MAX_DEGREE, Report, Rule, integrate};
+pub use report::Report;
+pub use rules::{MAX_DEGREE, Rule, integrate};
+pub use scale::{DensityScale, GaussianTerm};

@@ -1,17 +1,14 @@
 //! The integration rules and the one-pass integrator.
 
 use crate::QuadratureError;
-use crate::adaptive::TriangleEvaluator;
+use crate::auto::CellRule;
+use crate::evaluator::TriangleEvaluator;
+use crate::report::Report;
 use crate::triangle_tables::{TriangleRule, XIAO_GIMBUTAS, xiao_gimbutas};
 use ladybug_geometry::{Point, PolygonView, Vector};
 
 /// Highest tabulated triangle degree.
 pub const MAX_DEGREE: u32 = 30;
-
-/// Lower and higher degree of the adaptive rule's error estimate: each triangle is
-/// integrated by both, the difference estimates the error of the lower one (so the
-/// estimate is pessimistic for the returned, higher-degree value). 25 + 49 points.
-pub const ADAPTIVE_DEGREES: (u32, u32) = (10, 15);
 
 /// How to integrate over a convex cell.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -43,18 +40,35 @@ pub enum Rule {
     /// weight, so that the mass stays positive. Kept to reproduce the paper, not as a
     /// default.
     PaperGrid,
+    /// The accuracy-driven rule: for each cell, the cheapest triangle rule (degree, and
+    /// where degree 30 would not do a fixed subdivision of the fan) whose a-priori bound
+    /// keeps the centroid within `tolerance` of the cell's size and the mass within
+    /// `tolerance` relative, chosen from the density's Gaussian terms by
+    /// [`Rule::for_cell`] (`spec/quadrature.md`). Where the tolerance is below the cell's
+    /// round-off floor it aims at the floor and says so ([`Report::at_floor`]).
+    ///
+    /// It needs the density's terms: integrated without [`Rule::for_cell`] (or for a
+    /// density with no known scale) it is the adaptive rule at `tolerance / 2` (whose
+    /// per-component relative tolerance implies the same centroid and mass bounds).
+    Auto {
+        /// Centroid error relative to the cell's size, and mass error relative.
+        tolerance: f64,
+    },
+    /// A rule resolved for one cell by [`Rule::for_cell`] (what [`Rule::Auto`] chose, or
+    /// the adaptive rule told the density's round-off floor).
+    Cell(CellRule),
 }
 
 impl Default for Rule {
     /// The default: the degree-8 triangle rule (16 points per fan triangle), chosen from
     /// the accuracy table in `docs/quadrature.md`. On a real 1000-robot partition under
     /// the paper's density (σ = 0.18) it needs 62 evaluations per cell (the 7×7 grid:
-    /// 36) for a worst centroid error of 2.8e-11 of the cell size (grid: 3e-2).
+    /// 36) for a worst centroid error of 1.3e-11 of the cell size (grid: 3e-2).
     ///
     /// Cells comparable to σ need more: on a 10-robot partition degree 8 leaves 1.5e-5,
-    /// degree 15 1.8e-9, degree 20 8e-13. Choose `Rule::Triangle { degree: 20 }` for
-    /// the paper's 10-robot experiments, or [`Rule::Adaptive`] where a tolerance must be
-    /// guaranteed.
+    /// degree 15 1.1e-9, degree 20 4e-13. [`Rule::Auto`] gives each cell the degree its
+    /// size needs (the built-in scenarios use it), [`Rule::Adaptive`] guarantees a
+    /// tolerance by measurement.
     fn default() -> Self {
         Rule::Triangle { degree: 8 }
     }
@@ -83,6 +97,17 @@ impl Rule {
             max_evaluations: 1_000_000,
         })
     }
+
+    /// The accuracy-driven rule ([`Rule::Auto`]) at `tolerance`, validated
+    /// ([`crate::DEFAULT_TOLERANCE`] is the default of the built-in scenarios and of
+    /// `ladybug cells`).
+    ///
+    /// # Errors
+    /// [`QuadratureError::InvalidTolerance`] unless `tolerance` is positive and finite.
+    pub fn auto(tolerance: f64) -> Result<Self, QuadratureError> {
+        Self::adaptive(tolerance)?;
+        Ok(Rule::Auto { tolerance })
+    }
 }
 
 fn table(degree: u32) -> Result<&'static TriangleRule, QuadratureError> {
@@ -90,16 +115,6 @@ fn table(degree: u32) -> Result<&'static TriangleRule, QuadratureError> {
         degree,
         max: XIAO_GIMBUTAS.last().map_or(0, |r| r.degree),
     })
-}
-
-/// What an integration cost, and (adaptive rule) how accurate it is believed to be.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Report {
-    /// Integrand evaluations.
-    pub evaluations: usize,
-    /// The adaptive rule's final relative error estimate (max over components);
-    /// `None` for fixed rules.
-    pub error_estimate: Option<f64>,
 }
 
 /// Integrate a vector-valued integrand over a convex cell in one pass.
@@ -195,6 +210,7 @@ pub(crate) fn run<I: Integrand>(
             Report {
                 evaluations: t.points.len() * (v.len() - 2),
                 error_estimate: None,
+                at_floor: false,
             }
         }
         Rule::Adaptive {
@@ -202,9 +218,14 @@ pub(crate) fn run<I: Integrand>(
             max_evaluations,
         } => {
             f.set_bounds(bounds);
-            crate::adaptive::integrate(cell, tolerance, max_evaluations, out, f)?
+            crate::adaptive::integrate(cell, tolerance, max_evaluations, 0.0, out, f)?
         }
         Rule::PaperGrid => paper_grid(cell, bounds, out, f),
+        Rule::Auto { tolerance } => {
+            f.set_bounds(bounds);
+            crate::adaptive::integrate(cell, 0.5 * tolerance, 1_000_000, 0.0, out, f)?
+        }
+        Rule::Cell(c) => crate::auto::integrate(c, cell, bounds, out, f)?,
     };
     f.finish(out);
     if let Some((component, &value)) = out.iter().enumerate().find(|(_, v)| !v.is_finite()) {
@@ -320,5 +341,6 @@ fn paper_grid<I: Integrand>(
     Report {
         evaluations,
         error_estimate: None,
+        at_floor: false,
     }
 }
