@@ -1,9 +1,9 @@
 //! `ladybug cells`: cells, neighbours, masses, centroids and costs of a configuration.
 
-use crate::CliError;
+use crate::error::{CliError, InternalError};
 use ladybug_geometry::{ConvexPolygon, Point, VoronoiPartition};
 use ladybug_quadrature::{Rule, coverage_moments};
-use ladybug_simulator::DensitySpec;
+use ladybug_simulator::{DensitySpec, limits};
 use serde::{Deserialize, Serialize};
 use std::io::Read;
 
@@ -31,22 +31,43 @@ struct Output {
     cost: f64,
 }
 
-fn bad(msg: String) -> CliError {
-    CliError::Input(msg)
+/// The text of `input`: a file, or standard input for `-`.
+///
+/// # Errors
+/// [`CliError::ReadInput`] (exit status 2: the input named cannot be read, or is not UTF-8).
+pub fn read_input(input: &str) -> Result<String, CliError> {
+    let read = |source| CliError::ReadInput {
+        path: input.to_string(),
+        source,
+    };
+    if input == "-" {
+        let mut s = String::new();
+        std::io::stdin().read_to_string(&mut s).map_err(read)?;
+        Ok(s)
+    } else {
+        std::fs::read_to_string(input).map_err(read)
+    }
 }
 
-/// Read the configuration, compute, print JSON to standard output.
-pub fn cells(input: &str, tolerance: f64) -> Result<(), CliError> {
-    let text = if input == "-" {
-        let mut s = String::new();
-        std::io::stdin()
-            .read_to_string(&mut s)
-            .map_err(|e| bad(format!("stdin: {e}")))?;
-        s
-    } else {
-        std::fs::read_to_string(input).map_err(|e| bad(format!("{input}: {e}")))?
+/// The `cells` JSON of the configuration in `text` (`input` names it in messages).
+///
+/// # Errors
+/// Bad input (exit status 2): [`CliError::CellsJson`], [`CliError::Invalid`] (a
+/// non-finite point, a non-positive density, a size over the limits, `--tolerance`),
+/// [`CliError::CellsGeometry`], [`CliError::Scenario`] (the density); a failed integral is
+/// [`InternalError::Cells`].
+pub fn cells_json(input: &str, text: &str, tolerance: f64) -> Result<String, CliError> {
+    let bad_density = |source| CliError::Scenario {
+        origin: input.to_string(),
+        source,
     };
-    let inp: Input = serde_json::from_str(&text).map_err(|e| bad(format!("{input}: {e}")))?;
+    let inp: Input = serde_json::from_str(text).map_err(|source| CliError::CellsJson {
+        input: input.to_string(),
+        source,
+    })?;
+    limits::check_region("region", inp.region.len()).map_err(bad_density)?;
+    limits::check_robots("positions", inp.positions.len()).map_err(bad_density)?;
+    limits::check_density(&inp.density).map_err(bad_density)?;
     let pts = |field: &str, v: &[[f64; 2]]| -> Result<Vec<Point>, CliError> {
         v.iter()
             .enumerate()
@@ -54,25 +75,40 @@ pub fn cells(input: &str, tolerance: f64) -> Result<(), CliError> {
                 if p[0].is_finite() && p[1].is_finite() {
                     Ok(Point::new(p[0], p[1]))
                 } else {
-                    Err(bad(format!(
-                        "{field}[{i}] = [{}, {}]: must be finite",
-                        p[0], p[1]
-                    )))
+                    Err(CliError::Invalid {
+                        name: format!("{field}[{i}] ="),
+                        value: format!("[{}, {}]", p[0], p[1]),
+                        requirement: "finite",
+                    })
                 }
             })
             .collect()
     };
-    let region = ConvexPolygon::new(&pts("region", &inp.region)?)
-        .map_err(|e| bad(format!("region: {e}")))?;
+    let region = ConvexPolygon::new(&pts("region", &inp.region)?).map_err(|source| {
+        CliError::CellsGeometry {
+            field: "region",
+            source,
+        }
+    })?;
     let positions = pts("positions", &inp.positions)?;
-    let density = inp
-        .density
-        .build(&region, None)
-        .map_err(|e| bad(e.to_string()))?;
-    let rule =
-        Rule::adaptive(tolerance).map_err(|e| bad(format!("--tolerance {tolerance}: {e}")))?;
+    let density = inp.density.build(&region, None).map_err(bad_density)?;
+    ladybug_control::SensoryFunction::check_positive_on(&density, &region).map_err(|e| {
+        CliError::Invalid {
+            name: "density".into(),
+            value: e.to_string(),
+            requirement: "strictly positive on the region",
+        }
+    })?;
+    let rule = Rule::adaptive(tolerance).map_err(|_| CliError::Invalid {
+        name: "--tolerance".into(),
+        value: tolerance.to_string(),
+        requirement: "positive and finite",
+    })?;
     let v =
-        VoronoiPartition::new(&region, &positions).map_err(|e| bad(format!("positions: {e}")))?;
+        VoronoiPartition::new(&region, &positions).map_err(|source| CliError::CellsGeometry {
+            field: "positions",
+            source,
+        })?;
     let mut cells = Vec::with_capacity(positions.len());
     let mut total = 0.0;
     for (i, &p) in positions.iter().enumerate() {
@@ -80,7 +116,7 @@ pub fn cells(input: &str, tolerance: f64) -> Result<(), CliError> {
         let m = coverage_moments(cell, p, &rule, |q| {
             ladybug_control::SensoryFunction::value(&density, q)
         })
-        .map_err(|e| CliError::Failure(format!("cell {i}: {e}")))?;
+        .map_err(|source| InternalError::Cells { robot: i, source })?;
         total += m.cost;
         cells.push(CellOut {
             vertices: cell.vertices().iter().map(|q| [q.x, q.y]).collect(),
@@ -92,9 +128,5 @@ pub fn cells(input: &str, tolerance: f64) -> Result<(), CliError> {
         });
     }
     let out = Output { cells, cost: total };
-    println!(
-        "{}",
-        serde_json::to_string_pretty(&out).map_err(|e| CliError::Failure(e.to_string()))?
-    );
-    Ok(())
+    crate::outputs::to_json(&out)
 }

@@ -1,22 +1,21 @@
 //! `ladybug`: reproduce the experiments of Schwager, Bullo, Skelly and Rus (ICRA 2008),
 //! run scenario files, and inspect Voronoi cells.
 //!
-//! Exit status: 0 on success, 2 for bad usage or input (one line naming what is wrong),
-//! 1 for anything else. Output files are written whole or not at all.
+//! Exit status (`docs/guide.md`): 0 on success, 1 when the environment fails (a file that
+//! cannot be written), 2 for bad usage or input (one line naming what is wrong), 70 for an
+//! internal error (a bug). Output files are written whole or not at all.
+//!
+//! A new subcommand is a variant of [`Command`] (its arguments a `clap::Args` struct in its
+//! own module) and an arm of [`dispatch`].
 
-mod cells;
-mod figures;
-mod outputs;
-mod reproduce;
-
-use clap::{Parser, Subcommand, ValueEnum};
-use ladybug_simulator::{
-    BUILTIN_NAMES, IntegratorKind, Overrides, Scenario, ScenarioError, builtin,
-};
-use std::io::IsTerminal;
-use std::path::PathBuf;
+use clap::{Parser, Subcommand};
+use ladybug_cli::{cells, progress, reproduce, run};
+use ladybug_simulator::{BUILTIN_NAMES, ScenarioError, builtin};
+use std::io::Write;
 use std::process::ExitCode;
-use thiserror::Error;
+
+// The modules of the binary use `crate::CliError` like those of the library.
+pub use ladybug_cli::{CliError, InternalError};
 
 #[derive(Parser)]
 #[command(
@@ -36,37 +35,9 @@ struct Cli {
 enum Command {
     /// Run the paper's four experiments for several exploration-sign seeds and write the
     /// summary, the report and the figures.
-    Reproduce {
-        /// Output directory.
-        #[arg(long, default_value = "out/reproduce")]
-        out: PathBuf,
-        /// Number of exploration-sign seeds (1, 2, ..., N).
-        #[arg(long, default_value_t = 8)]
-        seeds: u64,
-    },
+    Reproduce(reproduce::ReproduceArgs),
     /// Run one scenario (a TOML file or a built-in name).
-    Run {
-        /// A scenario file or a built-in name (see `ladybug scenarios`).
-        scenario: String,
-        /// Output directory (default: out/<scenario name>).
-        #[arg(long)]
-        out: Option<PathBuf>,
-        /// Exploration-sign seed.
-        #[arg(long)]
-        seed: Option<u64>,
-        /// Draw this many robots uniformly in Q (from the scenario's robot seed).
-        #[arg(long)]
-        robots: Option<usize>,
-        /// Time step.
-        #[arg(long)]
-        dt: Option<f64>,
-        /// Simulated time.
-        #[arg(long)]
-        duration: Option<f64>,
-        /// Integrator.
-        #[arg(long, value_enum)]
-        integrator: Option<IntegratorArg>,
-    },
+    Run(run::RunArgs),
     /// List the built-in scenarios, or print one as TOML.
     Scenarios {
         #[command(subcommand)]
@@ -91,106 +62,45 @@ enum ScenariosAction {
     },
 }
 
-#[derive(Clone, Copy, ValueEnum)]
-enum IntegratorArg {
-    Euler,
-    Rk4,
-    SemiImplicitEuler,
-}
-
-/// Everything that ends the program with a message.
-#[derive(Debug, Error)]
-pub enum CliError {
-    /// Bad input: exit status 2.
-    #[error("{0}")]
-    Input(String),
-    /// Anything else: exit status 1.
-    #[error("{0}")]
-    Failure(String),
-}
-
-impl From<ScenarioError> for CliError {
-    fn from(e: ScenarioError) -> Self {
-        CliError::Input(e.to_string())
-    }
-}
-
-fn load_scenario(arg: &str) -> Result<Scenario, CliError> {
-    if let Some(s) = builtin(arg) {
-        return Ok(s);
-    }
-    let path = std::path::Path::new(arg);
-    if !path.exists() {
-        return Err(CliError::Input(format!(
-            "{arg}: neither a scenario file nor a built-in scenario (built-ins: {})",
-            BUILTIN_NAMES.join(", ")
-        )));
-    }
-    let text = std::fs::read_to_string(path).map_err(|e| CliError::Input(format!("{arg}: {e}")))?;
-    Scenario::from_toml(&text).map_err(|e| CliError::Input(format!("{arg}: {e}")))
-}
-
-fn progress_enabled(quiet: bool) -> bool {
-    !quiet && std::io::stderr().is_terminal()
+/// Write `text` to standard output (a closed pipe is an error of the environment, not a
+/// panic as with `print!`).
+fn print(text: &str) -> Result<(), CliError> {
+    let mut out = std::io::stdout().lock();
+    out.write_all(text.as_bytes())
+        .and_then(|()| out.flush())
+        .map_err(CliError::Stdout)
 }
 
 fn dispatch(cli: Cli) -> Result<(), CliError> {
-    let progress = progress_enabled(cli.quiet);
+    let progress = progress::enabled(cli.quiet);
     match cli.command {
-        Command::Reproduce { out, seeds } => {
-            if seeds == 0 {
-                return Err(CliError::Input(
-                    "--seeds 0: at least one seed is needed".into(),
-                ));
-            }
-            reproduce::reproduce(&out, seeds, progress)
-        }
-        Command::Run {
-            scenario,
-            out,
-            seed,
-            robots,
-            dt,
-            duration,
-            integrator,
-        } => {
-            if robots == Some(0) {
-                return Err(CliError::Input(
-                    "--robots 0: at least one robot is needed".into(),
-                ));
-            }
-            let o = Overrides {
-                seed,
-                robots,
-                dt,
-                duration,
-                integrator: integrator.map(|i| match i {
-                    IntegratorArg::Euler => IntegratorKind::Euler,
-                    IntegratorArg::Rk4 => IntegratorKind::Rk4,
-                    IntegratorArg::SemiImplicitEuler => IntegratorKind::SemiImplicitEuler,
-                }),
-            };
-            let s = load_scenario(&scenario)?.with_overrides(&o);
-            let prepared = s.prepare()?;
-            let out = out.unwrap_or_else(|| PathBuf::from("out").join(&s.name));
-            reproduce::run_one(&prepared, &out, progress)
+        Command::Reproduce(args) => reproduce::reproduce(&args.out, args.seeds, progress),
+        Command::Run(args) => {
+            let (prepared, out) = run::prepare(&args)?;
+            run::run_one(&prepared, &out, progress).map(|_| ())
         }
         Command::Scenarios { action: None } => {
+            let mut list = String::new();
             for name in BUILTIN_NAMES {
-                let s = builtin(name).expect("listed built-ins exist");
-                println!("{name:22} {}", s.description);
+                if let Some(s) = builtin(name) {
+                    list.push_str(&format!("{name:22} {}\n", s.description));
+                }
             }
-            Ok(())
+            print(&list)
         }
         Command::Scenarios {
             action: Some(ScenariosAction::Show { name }),
-        } => {
-            let s = builtin(&name)
-                .ok_or_else(|| CliError::from(ScenarioError::UnknownBuiltin(name.clone())))?;
-            print!("{}", s.to_toml());
-            Ok(())
+        } => match builtin(&name) {
+            Some(s) => print(&s.to_toml()),
+            None => Err(CliError::Scenario {
+                origin: "scenarios show".into(),
+                source: ScenarioError::UnknownBuiltin(name),
+            }),
+        },
+        Command::Cells { input, tolerance } => {
+            let text = cells::read_input(&input)?;
+            print(&(cells::cells_json(&input, &text, tolerance)? + "\n"))
         }
-        Command::Cells { input, tolerance } => cells::cells(&input, tolerance),
     }
 }
 
@@ -208,39 +118,21 @@ fn main() -> ExitCode {
             ) {
                 let _ = e.print();
                 return if e.use_stderr() {
-                    ExitCode::from(2)
+                    ExitCode::from(ladybug_cli::EXIT_INPUT)
                 } else {
                     ExitCode::SUCCESS
                 };
             }
-            // clap's first paragraph, joined into one line (it names the argument on the
-            // line after the message); the usage block and tips are left out.
-            let text = e.render().to_string();
-            let first: Vec<&str> = text
-                .lines()
-                .map(str::trim)
-                .take_while(|l| !l.is_empty())
-                .collect();
-            eprintln!("{} (see `ladybug --help`)", first.join(" "));
-            return ExitCode::from(2);
+            let e = CliError::Usage(e);
+            eprintln!("error: {e}");
+            return ExitCode::from(e.exit_code());
         }
     };
-    let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| dispatch(cli)));
-    match result {
-        Ok(Ok(())) => ExitCode::SUCCESS,
-        Ok(Err(CliError::Input(msg))) => {
-            eprintln!("error: {msg}");
-            ExitCode::from(2)
-        }
-        Ok(Err(CliError::Failure(msg))) => {
-            eprintln!("error: {msg}");
-            ExitCode::from(1)
-        }
-        Err(_) => {
-            eprintln!(
-                "error: internal error (a bug in ladybug; please report it with the command line)"
-            );
-            ExitCode::from(1)
+    match ladybug_cli::error::guarded(|| dispatch(cli)) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(e.exit_code())
         }
     }
 }

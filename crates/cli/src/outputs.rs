@@ -1,6 +1,6 @@
 //! Writing output files whole or not at all, and the per-run CSV and JSON.
 
-use crate::CliError;
+use crate::error::{CliError, InternalError};
 use crate::figures::Figure;
 use ladybug_simulator::RunOutput;
 use serde::Serialize;
@@ -8,23 +8,32 @@ use std::io::Write;
 use std::path::Path;
 
 /// Write `bytes` to `path` atomically: a temporary file in the same directory, then a rename.
+///
+/// # Errors
+/// [`CliError::CreateDir`] or [`CliError::Write`] (exit status 1).
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), CliError> {
     let dir = path
         .parent()
         .filter(|p| !p.as_os_str().is_empty())
         .unwrap_or(Path::new("."));
-    std::fs::create_dir_all(dir)
-        .map_err(|e| CliError::Failure(format!("cannot create {}: {e}", dir.display())))?;
-    let mut tmp = tempfile::NamedTempFile::new_in(dir)
-        .map_err(|e| CliError::Failure(format!("cannot write in {}: {e}", dir.display())))?;
-    tmp.write_all(bytes)
-        .map_err(|e| CliError::Failure(format!("cannot write {}: {e}", path.display())))?;
-    tmp.persist(path)
-        .map_err(|e| CliError::Failure(format!("cannot write {}: {e}", path.display())))?;
+    std::fs::create_dir_all(dir).map_err(|source| CliError::CreateDir {
+        path: dir.to_path_buf(),
+        source,
+    })?;
+    let write = |source| CliError::Write {
+        path: path.to_path_buf(),
+        source,
+    };
+    let mut tmp = tempfile::NamedTempFile::new_in(dir).map_err(write)?;
+    tmp.write_all(bytes).map_err(write)?;
+    tmp.persist(path).map_err(|e| write(e.error))?;
     Ok(())
 }
 
 /// Write a figure as `<stem>.svg` and `<stem>.png`.
+///
+/// # Errors
+/// As [`write_atomic`].
 pub fn write_figure(dir: &Path, stem: &str, fig: &Figure) -> Result<(), CliError> {
     write_atomic(&dir.join(format!("{stem}.svg")), fig.svg.as_bytes())?;
     write_atomic(&dir.join(format!("{stem}.png")), &fig.png)
@@ -125,7 +134,11 @@ impl RunSummary {
     }
 }
 
-/// Serialize to pretty JSON (every number is finite: runs reject non-finite metrics).
+/// Serialize to pretty JSON (every number is finite: runs reject non-finite metrics, so a
+/// failure here is a bug).
+///
+/// # Errors
+/// [`InternalError::Serialize`].
 pub fn to_json<T: Serialize>(v: &T) -> Result<String, CliError> {
-    serde_json::to_string_pretty(v).map_err(|e| CliError::Failure(format!("cannot serialize: {e}")))
+    serde_json::to_string_pretty(v).map_err(|e| InternalError::Serialize(e).into())
 }

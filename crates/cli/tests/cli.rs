@@ -421,6 +421,40 @@ fn output_is_written_whole_or_not_at_all() {
     assert_eq!(entries, vec![std::ffi::OsString::from("summary.json")]);
 }
 
+/// Exit status 1 when the environment fails: an output directory that cannot be created,
+/// standard output that cannot be written. The message is one line naming the path.
+#[test]
+fn environment_failures_exit_1() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = write(dir.path(), "plain-file", "x");
+    let o = ladybug(&[
+        "run",
+        "nonadaptive-basic",
+        "--duration",
+        "0.02",
+        "--quiet",
+        "--out",
+        &format!("{file}/sub"),
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert_eq!(stderr(&o).trim_end().lines().count(), 1, "{}", stderr(&o));
+    assert!(stderr(&o).contains("cannot create"), "{}", stderr(&o));
+    #[cfg(target_os = "linux")]
+    {
+        let full = std::fs::OpenOptions::new()
+            .write(true)
+            .open("/dev/full")
+            .unwrap();
+        let o = Command::new(env!("CARGO_BIN_EXE_ladybug"))
+            .args(["scenarios", "show", "adaptive-ladybug"])
+            .stdout(full)
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+        assert!(stderr(&o).contains("standard output"), "{}", stderr(&o));
+    }
+}
+
 mod ladybug_geometry_point {
     pub type P = nalgebra::Point2<f64>;
 }

@@ -12,6 +12,7 @@
 
 mod builtins;
 mod explore;
+pub mod limits;
 mod output;
 mod run;
 mod scenario;

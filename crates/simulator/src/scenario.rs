@@ -498,6 +498,7 @@ impl Scenario {
     /// # Errors
     /// [`ScenarioError::Invalid`] naming the field and the value.
     pub fn prepare(&self) -> Result<Prepared, ScenarioError> {
+        crate::limits::check_scenario(self)?;
         let region_pts = self
             .region
             .iter()
