@@ -370,6 +370,11 @@ pub struct AdaptiveSimulation<S: SensoryFunction> {
     rates: Vec<f64>,
     /// Compact rates ([`compact_len`] per robot) of the semi-implicit step.
     compact: Vec<f64>,
+    /// Whether `compact` and the system's buffers (partition, estimates, F â) hold the
+    /// semi-implicit evaluation at the current time and state, so that the next
+    /// semi-implicit step need not repeat it (a run that records metrics between steps
+    /// evaluates each recorded state once, not twice).
+    fresh: bool,
     truth_parameters: Vec<f64>,
     time: f64,
     dt: f64,
@@ -459,6 +464,7 @@ impl<S: SensoryFunction> AdaptiveSimulation<S> {
             state,
             rates: Vec::new(),
             compact,
+            fresh: true,
             truth_parameters,
             time: 0.0,
             dt,
@@ -482,6 +488,7 @@ impl<S: SensoryFunction> AdaptiveSimulation<S> {
                 let mut x = std::mem::take(&mut self.scratch);
                 x.clear();
                 x.extend_from_slice(&self.state);
+                self.fresh = false;
                 let result = self.stepper.step(&mut self.sys, self.time, self.dt, &mut x);
                 if result.is_ok() {
                     std::mem::swap(&mut self.state, &mut x);
@@ -494,7 +501,12 @@ impl<S: SensoryFunction> AdaptiveSimulation<S> {
                 // Every rate is evaluated before the state changes, so the update can be
                 // made in place (no copy of the state) and an error leaves it unchanged.
                 let mut rates = std::mem::take(&mut self.compact);
-                let result = self.sys.evaluate(self.time, &self.state, &mut rates, true);
+                let result = if self.fresh {
+                    Ok(())
+                } else {
+                    self.sys.evaluate(self.time, &self.state, &mut rates, true)
+                };
+                self.fresh = false;
                 if result.is_ok() {
                     let mut x = std::mem::take(&mut self.state);
                     self.semi_implicit_update(&mut x, &rates);
@@ -597,6 +609,7 @@ impl<S: SensoryFunction> AdaptiveSimulation<S> {
     /// As the evaluation.
     pub fn evaluate(&mut self) -> Result<&[f64], ControlError> {
         self.rates.resize(self.state.len(), 0.0);
+        self.fresh = false;
         self.sys
             .evaluate(self.time, &self.state, &mut self.rates, false)?;
         Ok(&self.rates)
@@ -625,6 +638,7 @@ impl<S: SensoryFunction> AdaptiveSimulation<S> {
             });
         }
         self.state.copy_from_slice(state);
+        self.fresh = false;
         Ok(())
     }
 
@@ -657,11 +671,14 @@ impl<S: SensoryFunction> AdaptiveSimulation<S> {
     /// # Errors
     /// As the evaluation.
     pub fn metrics(&mut self) -> Result<AdaptiveMetrics, ControlError> {
-        let mut rates = std::mem::take(&mut self.compact);
-        rates.resize(self.sys.robots() * compact_len(self.sys.basis.len()), 0.0);
-        let result = self.sys.evaluate(self.time, &self.state, &mut rates, true);
-        self.compact = rates;
-        result?;
+        if !self.fresh {
+            let mut rates = std::mem::take(&mut self.compact);
+            rates.resize(self.sys.robots() * compact_len(self.sys.basis.len()), 0.0);
+            let result = self.sys.evaluate(self.time, &self.state, &mut rates, true);
+            self.compact = rates;
+            result?;
+            self.fresh = true;
+        }
         let m = self.sys.basis.len();
         let n = self.sys.robots();
         let mut cells = Vec::with_capacity(n);

@@ -3,6 +3,7 @@
 //! parses the command line, prints, and turns a [`CliError`] into its exit status.
 //!
 //! ```
+//! use ladybug_cli::figures::Formats;
 //! use ladybug_cli::run::{RunArgs, prepare, run_one};
 //! let out = tempfile::tempdir().unwrap();
 //! let args = RunArgs {
@@ -11,8 +12,8 @@
 //!     ..RunArgs::default()
 //! };
 //! let (prepared, _default_out) = prepare(&args).unwrap();
-//! let summary = run_one(&prepared, out.path(), false).unwrap();
-//! assert_eq!(summary.steps, 5);
+//! let done = run_one(&prepared, out.path(), Formats::None, false).unwrap();
+//! assert_eq!(done.summary.steps, 5);
 //! assert!(out.path().join("summary.json").is_file());
 //! // Bad input is exit status 2, with the field named.
 //! let bad = RunArgs { dt: Some(f64::NAN), ..args };

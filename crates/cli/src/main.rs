@@ -24,7 +24,7 @@ pub use ladybug_cli::{CliError, InternalError};
     about = "Distributed adaptive coverage control with ladybug exploration (Schwager et al., ICRA 2008)"
 )]
 struct Cli {
-    /// No progress bar.
+    /// No progress bar, and no summary at the end.
     #[arg(long, global = true)]
     quiet: bool,
     #[command(subcommand)]
@@ -73,11 +73,26 @@ fn print(text: &str) -> Result<(), CliError> {
 
 fn dispatch(cli: Cli) -> Result<(), CliError> {
     let progress = progress::enabled(cli.quiet);
+    // What was done and where it went, unless --quiet.
+    let done = |text: String, started: std::time::Instant| {
+        if cli.quiet {
+            return Ok(());
+        }
+        print(&format!(
+            "{text}done in {:.1} s\n",
+            started.elapsed().as_secs_f64()
+        ))
+    };
+    let started = std::time::Instant::now();
     match cli.command {
-        Command::Reproduce(args) => reproduce::reproduce(&args.out, args.seeds, progress),
+        Command::Reproduce(args) => {
+            let report = reproduce::reproduce(&args.out, args.seeds, args.figures, progress)?;
+            done(report.headline(), started)
+        }
         Command::Run(args) => {
             let (prepared, out) = run::prepare(&args)?;
-            run::run_one(&prepared, &out, progress).map(|_| ())
+            let report = run::run_one(&prepared, &out, args.figures, progress)?;
+            done(report.headline(), started)
         }
         Command::Scenarios { action: None } => {
             let mut list = String::new();

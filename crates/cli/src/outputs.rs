@@ -1,42 +1,136 @@
 //! Writing output files whole or not at all, and the per-run CSV and JSON.
 
 use crate::error::{CliError, InternalError};
-use crate::figures::Figure;
-use ladybug_simulator::RunOutput;
+use crate::figures::{Figure, Formats};
+use ladybug_geometry::Point;
+use ladybug_simulator::{Record, RunOutput};
 use serde::Serialize;
-use std::io::Write;
-use std::path::Path;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+use tempfile::NamedTempFile;
+
+/// A temporary file in `dir` (created if missing) with the mode of any new file: `0666`
+/// less the umask (`0644` under the usual umask 022), not the `0600` of a temporary file,
+/// which a rename would keep.
+fn temporary_in(dir: &Path, path: &Path) -> Result<NamedTempFile, CliError> {
+    std::fs::create_dir_all(dir).map_err(|source| CliError::CreateDir {
+        path: dir.to_path_buf(),
+        source,
+    })?;
+    let mut builder = tempfile::Builder::new();
+    builder.prefix(".ladybug-");
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        builder.permissions(std::fs::Permissions::from_mode(0o666));
+    }
+    builder.tempfile_in(dir).map_err(|source| CliError::Write {
+        path: path.to_path_buf(),
+        source,
+    })
+}
+
+/// The directory a file goes in (`.` for a bare name).
+fn parent(path: &Path) -> &Path {
+    path.parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."))
+}
 
 /// Write `bytes` to `path` atomically: a temporary file in the same directory, then a rename.
 ///
 /// # Errors
 /// [`CliError::CreateDir`] or [`CliError::Write`] (exit status 1).
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), CliError> {
-    let dir = path
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    std::fs::create_dir_all(dir).map_err(|source| CliError::CreateDir {
-        path: dir.to_path_buf(),
-        source,
-    })?;
     let write = |source| CliError::Write {
         path: path.to_path_buf(),
         source,
     };
-    let mut tmp = tempfile::NamedTempFile::new_in(dir).map_err(write)?;
+    let mut tmp = temporary_in(parent(path), path)?;
     tmp.write_all(bytes).map_err(write)?;
     tmp.persist(path).map_err(|e| write(e.error))?;
     Ok(())
 }
 
-/// Write a figure as `<stem>.svg` and `<stem>.png`.
+/// Write a figure as `<stem>.svg` and `<stem>.png`, those of them `formats` asks for.
 ///
 /// # Errors
 /// As [`write_atomic`].
-pub fn write_figure(dir: &Path, stem: &str, fig: &Figure) -> Result<(), CliError> {
-    write_atomic(&dir.join(format!("{stem}.svg")), fig.svg.as_bytes())?;
-    write_atomic(&dir.join(format!("{stem}.png")), &fig.png)
+pub fn write_figure(
+    dir: &Path,
+    stem: &str,
+    fig: &Figure,
+    formats: Formats,
+) -> Result<(), CliError> {
+    if formats.svg() {
+        write_atomic(&dir.join(format!("{stem}.svg")), fig.svg.as_bytes())?;
+    }
+    if formats.png() {
+        write_atomic(&dir.join(format!("{stem}.png")), &fig.png)?;
+    }
+    Ok(())
+}
+
+/// `trajectories.csv` written as a run goes (every robot, every record; the run itself
+/// keeps only the robots its figures draw): a temporary file, renamed into place by
+/// [`TrajectoryWriter::finish`], removed if the run fails.
+pub struct TrajectoryWriter {
+    path: PathBuf,
+    file: BufWriter<NamedTempFile>,
+    /// The first write error, reported by `finish` (the run's callback cannot fail).
+    error: Option<std::io::Error>,
+}
+
+impl TrajectoryWriter {
+    /// A writer for `path`, with the header written.
+    ///
+    /// # Errors
+    /// [`CliError::CreateDir`], [`CliError::Write`].
+    pub fn create(path: &Path) -> Result<Self, CliError> {
+        let tmp = temporary_in(parent(path), path)?;
+        let mut w = Self {
+            path: path.to_path_buf(),
+            file: BufWriter::with_capacity(1 << 16, tmp),
+            error: None,
+        };
+        w.keep(|f| f.write_all(b"time,robot,x,y\n"));
+        Ok(w)
+    }
+
+    fn keep(&mut self, f: impl FnOnce(&mut BufWriter<NamedTempFile>) -> std::io::Result<()>) {
+        if self.error.is_none() {
+            if let Err(e) = f(&mut self.file) {
+                self.error = Some(e);
+            }
+        }
+    }
+
+    /// One record's lines: `time, robot, x, y` for every robot.
+    pub fn record(&mut self, record: &Record, positions: &[Point]) {
+        self.keep(|f| {
+            for (i, p) in positions.iter().enumerate() {
+                writeln!(f, "{},{},{},{}", record.time, i, p.x, p.y)?;
+            }
+            Ok(())
+        });
+    }
+
+    /// Flush and rename into place.
+    ///
+    /// # Errors
+    /// [`CliError::Write`] with the first error met.
+    pub fn finish(mut self) -> Result<(), CliError> {
+        let write = |source| CliError::Write {
+            path: self.path.clone(),
+            source,
+        };
+        if let Some(e) = self.error.take() {
+            return Err(write(e));
+        }
+        let tmp = self.file.into_inner().map_err(|e| write(e.into_error()))?;
+        tmp.persist(&self.path).map_err(|e| write(e.error))?;
+        Ok(())
+    }
 }
 
 fn opt(v: Option<f64>) -> String {
@@ -61,17 +155,6 @@ pub fn metrics_csv(run: &RunOutput) -> String {
             opt(r.mean_parameter_error),
             r.min_explored_fraction
         ));
-    }
-    s
-}
-
-/// `trajectories.csv`: time, robot, x, y at every recorded step.
-pub fn trajectories_csv(run: &RunOutput) -> String {
-    let mut s = String::from("time,robot,x,y\n");
-    for (r, ps) in run.records.iter().zip(&run.trajectory) {
-        for (i, p) in ps.iter().enumerate() {
-            s.push_str(&format!("{},{},{},{}\n", r.time, i, p[0], p[1]));
-        }
     }
     s
 }

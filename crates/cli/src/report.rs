@@ -1,6 +1,7 @@
 //! `report.md` of `ladybug reproduce`: final metrics with confidence intervals, the paper's
 //! claims against ours, and the figures.
 
+use crate::figures::Formats;
 use crate::outputs::RunSummary;
 use ladybug_simulator::BUILTIN_NAMES;
 use serde_json::Value;
@@ -71,7 +72,7 @@ fn values(summaries: &[RunSummary], key: &str) -> Vec<f64> {
 }
 
 /// The text of `report.md`: one row per metric, one column per built-in scenario.
-pub fn report(by_name: &[(&str, Vec<RunSummary>)], seeds: u64) -> String {
+pub fn report(by_name: &[(&str, Vec<RunSummary>)], seeds: u64, formats: Formats) -> String {
     let get = |name: &str| {
         &by_name
             .iter()
@@ -150,9 +151,14 @@ pub fn report(by_name: &[(&str, Vec<RunSummary>)], seeds: u64) -> String {
         100.0 * ex_b,
         if ex_b < 0.01 && ex_l > 5.0 * ex_b { "qualitatively (the ladybug figure is lower)" } else { "no" }
     ));
-    s.push_str("\nThe paper gives no numbers for H or V, no step size or duration; see `spec/simulator.md` for the choices and `docs/reproduction.md` for the discussion.\n\n## Figures\n\n");
+    s.push_str("\nThe paper gives no numbers for H or V, no step size or duration; see `spec/simulator.md` for the choices and `docs/reproduction.md` for the discussion.\n");
+    // The figures, as PNG when written (else SVG; none with `--figures none`).
+    let Some(ext) = formats.extensions().into_iter().next_back() else {
+        return s;
+    };
+    s.push_str("\n## Figures\n\n");
     for name in BUILTIN_NAMES {
-        s.push_str(&format!("![{name}](figures/{name}-configuration.png)\n"));
+        s.push_str(&format!("![{name}](figures/{name}-configuration.{ext})\n"));
     }
     for stem in [
         "nonadaptive-position-error",
@@ -162,7 +168,7 @@ pub fn report(by_name: &[(&str, Vec<RunSummary>)], seeds: u64) -> String {
         "adaptive-persistent-excitation",
         "explored-area",
     ] {
-        s.push_str(&format!("\n![{stem}](figures/{stem}.png)\n"));
+        s.push_str(&format!("\n![{stem}](figures/{stem}.{ext})\n"));
     }
     s
 }

@@ -2,7 +2,7 @@
 //! their summary (means over the seeds) and the figures.
 
 use crate::error::{CliError, InternalError};
-use crate::figures;
+use crate::figures::{self, Formats};
 use crate::outputs::{RunSummary, to_json, write_atomic, write_figure};
 use crate::progress::bar;
 use crate::report::{mean_ci, report};
@@ -21,6 +21,56 @@ pub struct ReproduceArgs {
     /// Number of exploration-sign seeds (1, 2, ..., N).
     #[arg(long, default_value_t = 8)]
     pub seeds: u64,
+    /// Which figures to write (`none`: the report lists no figures).
+    #[arg(long, value_enum, default_value_t = Formats::All)]
+    pub figures: Formats,
+}
+
+/// What `ladybug reproduce` did: per scenario, the per-seed summaries; where it wrote.
+#[derive(Debug, Clone)]
+pub struct ReproduceReport {
+    /// `(scenario, one summary per seed)`, in [`BUILTIN_NAMES`] order.
+    pub by_name: Vec<(&'static str, Vec<RunSummary>)>,
+    /// The output directory.
+    pub out: PathBuf,
+    /// The figure files written.
+    pub figures: usize,
+}
+
+impl ReproduceReport {
+    /// The lines `ladybug reproduce` prints when it is done: the headline numbers of each
+    /// scenario (means over the seeds) and where the outputs went.
+    pub fn headline(&self) -> String {
+        let mean = |xs: Vec<f64>| mean_ci(&xs).0;
+        let mut text = String::new();
+        for (name, sums) in &self.by_name {
+            let of = |f: fn(&RunSummary) -> Option<f64>| mean(sums.iter().filter_map(f).collect());
+            text.push_str(&format!(
+                "{name:20} H = {:.4e}  least explored {:.1}% of Q",
+                of(|s| Some(s.final_cost)),
+                100.0 * of(|s| Some(s.min_explored_fraction)),
+            ));
+            if sums.iter().all(|s| s.final_lyapunov.is_some()) {
+                text.push_str(&format!(
+                    "  V = {:.4e}  PE robots {:.1} of {}",
+                    of(|s| s.final_lyapunov),
+                    of(|s| s.pe_robots),
+                    sums.first().map_or(0, |s| s.robots),
+                ));
+            }
+            text.push('\n');
+        }
+        let seeds = self.by_name.first().map_or(0, |(_, s)| s.len());
+        text.push_str(&format!(
+            "means over {seeds} seeds; wrote {}: summary.json, report.md{}\n",
+            self.out.display(),
+            match self.figures {
+                0 => String::new(),
+                k => format!(", {k} figure files in figures/"),
+            }
+        ));
+        text
+    }
 }
 
 fn aggregate(objs: &[Value]) -> Value {
@@ -55,7 +105,12 @@ fn aggregate(objs: &[Value]) -> Value {
 /// # Errors
 /// [`CliError::Invalid`] for `seeds == 0`; a failed run ([`CliError::run_failed`]), a
 /// file that cannot be written (exit status 1).
-pub fn reproduce(out: &Path, seeds: u64, progress: bool) -> Result<(), CliError> {
+pub fn reproduce(
+    out: &Path,
+    seeds: u64,
+    formats: Formats,
+    progress: bool,
+) -> Result<ReproduceReport, CliError> {
     if seeds == 0 {
         return Err(CliError::Invalid {
             name: "--seeds".into(),
@@ -118,42 +173,71 @@ pub fn reproduce(out: &Path, seeds: u64, progress: bool) -> Result<(), CliError>
         by_name.push((name, sums));
     }
     write_atomic(&out.join("summary.json"), to_json(&summary)?.as_bytes())?;
-    // Figures from the first seed of each scenario (the paper shows single runs).
-    let first = |name: &str| {
-        runs.iter()
-            .zip(&jobs)
-            .find(|(_, (n, s))| *n == name && *s == 1)
-            .map(|(r, _)| r)
-            .expect("seed 1 ran")
+    let figures = if formats.any() {
+        // Figures from the first seed of each scenario (the paper shows single runs).
+        let first: Vec<&RunOutput> = BUILTIN_NAMES
+            .iter()
+            .map(|name| {
+                runs.iter()
+                    .zip(&jobs)
+                    .find(|(_, (n, s))| n == name && *s == 1)
+                    .map(|(r, _)| r)
+                    .ok_or_else(|| InternalError::Panic(format!("{name}: seed 1 did not run")))
+            })
+            .collect::<Result<_, _>>()?;
+        let first: [&RunOutput; 4] = first
+            .try_into()
+            .map_err(|_| InternalError::Panic("not four built-ins".into()))?;
+        reproduce_figures(first, &out.join("figures"), formats)?
+    } else {
+        0
     };
-    let figs = out.join("figures");
-    for name in BUILTIN_NAMES {
+    write_atomic(
+        &out.join("report.md"),
+        report(&by_name, seeds, formats).as_bytes(),
+    )?;
+    Ok(ReproduceReport {
+        by_name,
+        out: out.to_path_buf(),
+        figures,
+    })
+}
+
+/// The figures of `ladybug reproduce`, from the first seed's run of each built-in
+/// (`first` in [`BUILTIN_NAMES`] order); returns how many files were written.
+fn reproduce_figures(
+    first: [&RunOutput; 4],
+    figs: &Path,
+    formats: Formats,
+) -> Result<usize, CliError> {
+    let mut written = 0;
+    for (name, run) in BUILTIN_NAMES.iter().zip(first) {
+        let stem = format!("{name}-configuration");
         write_figure(
-            &figs,
-            &format!("{name}-configuration"),
-            &figures::configuration(first(name), name)
-                .map_err(figure_error(&format!("{name}-configuration")))?,
+            figs,
+            &stem,
+            &figures::configuration(run, name, formats).map_err(figure_error(&stem))?,
+            formats,
         )?;
+        written += formats.extensions().len();
     }
-    let (nb, nl, ab, al) = (
-        first("nonadaptive-basic"),
-        first("nonadaptive-ladybug"),
-        first("adaptive-basic"),
-        first("adaptive-ladybug"),
-    );
+    // BUILTIN_NAMES order.
+    let [nb, nl, ab, al] = first;
     let ts = |stem: &str,
               title: &str,
               y: &str,
               s: Vec<(String, Vec<(f64, f64)>)>,
               log: bool|
-     -> Result<(), CliError> {
+     -> Result<usize, CliError> {
         write_figure(
-            &figs,
+            figs,
             stem,
-            &figures::time_series(title, y, &s, log).map_err(figure_error(stem))?,
-        )
+            &figures::time_series(title, y, &s, log, formats).map_err(figure_error(stem))?,
+            formats,
+        )?;
+        Ok(formats.extensions().len())
     };
-    ts(
+    written += ts(
         "nonadaptive-position-error",
         "Non-adaptive: mean position error (Fig. 4)",
         "mean ‖e‖",
@@ -163,7 +247,7 @@ pub fn reproduce(out: &Path, seeds: u64, progress: bool) -> Result<(), CliError>
         ],
         true,
     )?;
-    ts(
+    written += ts(
         "nonadaptive-cost",
         "Non-adaptive: cost H (Fig. 5)",
         "H",
@@ -173,7 +257,7 @@ pub fn reproduce(out: &Path, seeds: u64, progress: bool) -> Result<(), CliError>
         ],
         false,
     )?;
-    ts(
+    written += ts(
         "adaptive-position-error",
         "Adaptive: true and estimated mean position error (Fig. 7)",
         "mean error",
@@ -197,7 +281,7 @@ pub fn reproduce(out: &Path, seeds: u64, progress: bool) -> Result<(), CliError>
         ],
         true,
     )?;
-    ts(
+    written += ts(
         "adaptive-lyapunov",
         "Adaptive: Lyapunov function V (Fig. 8)",
         "V",
@@ -207,7 +291,7 @@ pub fn reproduce(out: &Path, seeds: u64, progress: bool) -> Result<(), CliError>
         ],
         true,
     )?;
-    ts(
+    written += ts(
         "adaptive-persistent-excitation",
         "Adaptive: min_i mineig(Λ_i) (Fig. 9a)",
         "min eigenvalue",
@@ -217,7 +301,7 @@ pub fn reproduce(out: &Path, seeds: u64, progress: bool) -> Result<(), CliError>
         ],
         true,
     )?;
-    ts(
+    written += ts(
         "explored-area",
         "Explored area of the least exploring robot (Fig. 9b)",
         "fraction of Q",
@@ -241,5 +325,5 @@ pub fn reproduce(out: &Path, seeds: u64, progress: bool) -> Result<(), CliError>
         ],
         false,
     )?;
-    write_atomic(&out.join("report.md"), report(&by_name, seeds).as_bytes())
+    Ok(written)
 }

@@ -2,13 +2,14 @@
 //! its summary, CSVs and figures.
 
 use crate::error::{CliError, InternalError};
-use crate::figures;
+use crate::figures::{self, Formats, MAX_DRAWN};
 use crate::outputs::{
-    RunSummary, metrics_csv, to_json, trajectories_csv, write_atomic, write_figure,
+    RunSummary, TrajectoryWriter, metrics_csv, to_json, write_atomic, write_figure,
 };
 use crate::progress::bar;
 use ladybug_simulator::{
-    IntegratorKind, Overrides, Prepared, Record, RunOutput, Scenario, builtin, run,
+    IntegratorKind, Overrides, Prepared, Record, RunOptions, RunOutput, Scenario, Track, builtin,
+    run_with,
 };
 use serde_json::Map;
 use std::path::{Path, PathBuf};
@@ -57,6 +58,9 @@ pub struct RunArgs {
     /// Integrator.
     #[arg(long, value_enum)]
     pub integrator: Option<IntegratorArg>,
+    /// Which figures to write (`none` for sweeps).
+    #[arg(long, value_enum, default_value_t = Formats::All)]
+    pub figures: Formats,
 }
 
 impl RunArgs {
@@ -142,12 +146,17 @@ pub(crate) fn figure_error(name: &str) -> impl Fn(figures::FigureError) -> CliEr
     }
 }
 
-/// The per-run figures of `ladybug run`.
-fn run_figures(run: &RunOutput, dir: &Path) -> Result<(), CliError> {
-    let figure = |stem: &str, f: Result<figures::Figure, figures::FigureError>| {
-        write_figure(dir, stem, &f.map_err(figure_error(stem))?)
+/// The per-run figures of `ladybug run`; returns how many files were written.
+fn run_figures(run: &RunOutput, dir: &Path, formats: Formats) -> Result<usize, CliError> {
+    let mut written = 0;
+    let mut figure = |stem: &str, f: Result<figures::Figure, figures::FigureError>| {
+        written += formats.extensions().len();
+        write_figure(dir, stem, &f.map_err(figure_error(stem))?, formats)
     };
-    figure("configuration", figures::configuration(run, &run.scenario))?;
+    figure(
+        "configuration",
+        figures::configuration(run, &run.scenario, formats),
+    )?;
     let mut errors = vec![(
         "true ‖e‖".to_string(),
         series(run, |r| Some(r.mean_true_error)),
@@ -160,7 +169,7 @@ fn run_figures(run: &RunOutput, dir: &Path) -> Result<(), CliError> {
     }
     figure(
         "position-error",
-        figures::time_series("Mean position error", "mean error", &errors, true),
+        figures::time_series("Mean position error", "mean error", &errors, true, formats),
     )?;
     let (name, values) = if run.adaptive {
         ("Lyapunov function V", series(run, |r| r.lyapunov))
@@ -169,7 +178,7 @@ fn run_figures(run: &RunOutput, dir: &Path) -> Result<(), CliError> {
     };
     figure(
         "lyapunov",
-        figures::time_series(name, name, &[(name.to_string(), values)], true),
+        figures::time_series(name, name, &[(name.to_string(), values)], true, formats),
     )?;
     figure(
         "explored",
@@ -181,6 +190,7 @@ fn run_figures(run: &RunOutput, dir: &Path) -> Result<(), CliError> {
                 series(run, |r| Some(r.min_explored_fraction)),
             )],
             false,
+            formats,
         ),
     )?;
     if run.adaptive {
@@ -194,28 +204,110 @@ fn run_figures(run: &RunOutput, dir: &Path) -> Result<(), CliError> {
                     series(run, |r| r.min_pe_eigenvalue),
                 )],
                 true,
+                formats,
             ),
         )?;
     }
-    Ok(())
+    Ok(written)
 }
 
-/// `ladybug run`: run one prepared scenario, write its summary, CSVs and figures into
-/// `out`, and return the summary.
+/// What `ladybug run` did: the final metrics and where it wrote them.
+#[derive(Debug, Clone)]
+pub struct RunReport {
+    /// The scenario's name.
+    pub scenario: String,
+    /// Whether the robots learned φ.
+    pub adaptive: bool,
+    /// The final metrics (as in `summary.json`).
+    pub summary: RunSummary,
+    /// The output directory.
+    pub out: PathBuf,
+    /// The figure files written.
+    pub figures: usize,
+}
+
+impl RunReport {
+    /// The lines `ladybug run` prints when it is done: where the outputs went and the
+    /// headline numbers (final H, V and PE robots for a learned density, explored area).
+    pub fn headline(&self) -> String {
+        let s = &self.summary;
+        let mut text = format!(
+            "{}: {} robots, {} steps of dt = {} (t = {})\n  final H = {:.4e}, mean ‖e‖ = {:.3e}, least explored area {:.2}% of Q\n",
+            self.scenario,
+            s.robots,
+            s.steps,
+            s.dt,
+            s.duration,
+            s.final_cost,
+            s.final_mean_true_error,
+            100.0 * s.min_explored_fraction,
+        );
+        if let (Some(v), Some(pe)) = (s.final_lyapunov, s.pe_robots) {
+            text.push_str(&format!(
+                "  final V = {v:.4e}, PE robots {pe} of {}, mean ‖ê‖ = {:.3e}\n",
+                s.robots,
+                s.final_mean_estimated_error.unwrap_or(f64::NAN)
+            ));
+        }
+        let figures = match self.figures {
+            0 => String::new(),
+            k => format!(", {k} figure files"),
+        };
+        text.push_str(&format!(
+            "wrote {}: summary.json, metrics.csv, trajectories.csv{figures}\n",
+            self.out.display()
+        ));
+        text
+    }
+}
+
+/// The directories `create_dir_all(dir)` would create, innermost first.
+fn missing_dirs(dir: &Path) -> Vec<PathBuf> {
+    dir.ancestors()
+        .take_while(|d| !d.as_os_str().is_empty() && !d.exists())
+        .map(Path::to_path_buf)
+        .collect()
+}
+
+/// `ladybug run`: run one prepared scenario, write its summary, CSVs and `formats` figures
+/// into `out`, and return what it did. A run that fails leaves nothing behind (no file, no
+/// directory it created).
 ///
 /// # Errors
 /// A failed run ([`CliError::run_failed`]), a file that cannot be written (exit status 1).
-pub fn run_one(prepared: &Prepared, out: &Path, progress: bool) -> Result<RunSummary, CliError> {
+pub fn run_one(
+    prepared: &Prepared,
+    out: &Path,
+    formats: Formats,
+    progress: bool,
+) -> Result<RunReport, CliError> {
+    let created = missing_dirs(out);
+    let mut trajectories = TrajectoryWriter::create(&out.join("trajectories.csv"))?;
     let pb = bar(1000, progress, &prepared.scenario.name);
-    let result = run(prepared, &|f| pb.set_position((f * 1000.0) as u64));
+    let result = run_with(
+        prepared,
+        RunOptions {
+            track: Track::AtMost(MAX_DRAWN),
+            progress: &|f| pb.set_position((f * 1000.0) as u64),
+            on_record: Some(&mut |r, p| trajectories.record(r, p)),
+        },
+    );
     pb.finish_and_clear();
-    let output = result.map_err(|e| {
-        CliError::run_failed(
-            &prepared.scenario.name,
-            prepared.scenario.integrator.allow_unstable,
-            e,
-        )
-    })?;
+    let output = match result {
+        Ok(output) => output,
+        Err(e) => {
+            drop(trajectories);
+            for d in &created {
+                // Only what this run created, and only if still empty.
+                let _ = std::fs::remove_dir(d);
+            }
+            return Err(CliError::run_failed(
+                &prepared.scenario.name,
+                prepared.scenario.integrator.allow_unstable,
+                e,
+            ));
+        }
+    };
     let summary = RunSummary::of(&output);
     let mut keyed = Map::new();
     keyed.insert(
@@ -224,10 +316,17 @@ pub fn run_one(prepared: &Prepared, out: &Path, progress: bool) -> Result<RunSum
     );
     write_atomic(&out.join("summary.json"), to_json(&keyed)?.as_bytes())?;
     write_atomic(&out.join("metrics.csv"), metrics_csv(&output).as_bytes())?;
-    write_atomic(
-        &out.join("trajectories.csv"),
-        trajectories_csv(&output).as_bytes(),
-    )?;
-    run_figures(&output, out)?;
-    Ok(summary)
+    trajectories.finish()?;
+    let figures = if formats.any() {
+        run_figures(&output, out, formats)?
+    } else {
+        0
+    };
+    Ok(RunReport {
+        scenario: output.scenario.clone(),
+        adaptive: output.adaptive,
+        summary,
+        out: out.to_path_buf(),
+        figures,
+    })
 }

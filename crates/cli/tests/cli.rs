@@ -239,6 +239,29 @@ fn reproduce_is_identical_for_any_thread_count() {
         );
         summaries.push(s);
     }
+    // The same with --figures none: no figures, a report without them, the same summary;
+    // and the headline on stdout.
+    let out = dir.path().join("none");
+    let o = ladybug(&[
+        "reproduce",
+        "--seeds",
+        "2",
+        "--figures",
+        "none",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(!out.join("figures").exists());
+    let report = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(report.contains("| final cost H |") && !report.contains("## Figures"));
+    assert_eq!(
+        std::fs::read(out.join("summary.json")).unwrap(),
+        summaries[0]
+    );
+    for name in ["nonadaptive-basic", "adaptive-ladybug", "report.md"] {
+        assert!(stdout(&o).contains(name), "{}", stdout(&o));
+    }
     assert_eq!(
         summaries[0], summaries[1],
         "summary.json depends on the thread count"
@@ -453,6 +476,105 @@ fn environment_failures_exit_1() {
         assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
         assert!(stderr(&o).contains("standard output"), "{}", stderr(&o));
     }
+}
+
+/// Output files get the mode of any new file under the caller's umask (`0666 & !umask`),
+/// not the `0600` of the temporary file they are written to; directories likewise.
+#[cfg(unix)]
+#[test]
+fn outputs_honour_the_umask() {
+    use std::os::unix::fs::PermissionsExt;
+    let dir = tempfile::tempdir().unwrap();
+    for (umask, file_mode, dir_mode) in [("022", 0o644, 0o755), ("027", 0o640, 0o750)] {
+        let out = dir.path().join(umask);
+        let o = Command::new("/bin/sh")
+            .args(["-c", &format!("umask {umask} && exec \"$0\" \"$@\"")])
+            .arg(env!("CARGO_BIN_EXE_ladybug"))
+            .args(["run", "nonadaptive-basic", "--duration", "0.05", "--quiet"])
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", stderr(&o));
+        let mode = |p: &Path| std::fs::metadata(p).unwrap().permissions().mode() & 0o777;
+        assert_eq!(mode(&out), dir_mode, "umask {umask}: the directory");
+        let mut files = 0;
+        for e in std::fs::read_dir(&out).unwrap() {
+            let p = e.unwrap().path();
+            assert_eq!(mode(&p), file_mode, "umask {umask}: {}", p.display());
+            files += 1;
+        }
+        assert_eq!(files, 3 + 2 * 4, "summary, two CSVs, four figures twice");
+    }
+}
+
+/// Unless --quiet, `run` and `reproduce` end by saying where the outputs went and the
+/// headline numbers; --figures picks the figure files (none: no figure at all).
+#[test]
+fn runs_report_what_they_wrote_and_figures_choose_files() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("a");
+    let o = ladybug(&[
+        "run",
+        "adaptive-ladybug",
+        "--duration",
+        "0.2",
+        "--figures",
+        "png",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = stdout(&o);
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let s = &summary["adaptive-ladybug"];
+    // The printed numbers are the summary's (to the printed precision).
+    for needle in [
+        out.to_str().unwrap().to_string(),
+        format!("final H = {:.4e}", s["final_cost"].as_f64().unwrap()),
+        format!("final V = {:.4e}", s["final_lyapunov"].as_f64().unwrap()),
+        format!("PE robots {} of 10", s["pe_robots"].as_f64().unwrap()),
+        format!(
+            "least explored area {:.2}% of Q",
+            100.0 * s["min_explored_fraction"].as_f64().unwrap()
+        ),
+    ] {
+        assert!(text.contains(&needle), "{text:?} lacks {needle:?}");
+    }
+    let names = |d: &Path| {
+        let mut v: Vec<String> = std::fs::read_dir(d)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        v.sort();
+        v
+    };
+    let listed = names(&out);
+    assert!(listed.iter().all(|f| !f.ends_with(".svg")), "{listed:?}");
+    assert_eq!(listed.iter().filter(|f| f.ends_with(".png")).count(), 5);
+    // --quiet: nothing on stdout; --figures none: only the data files.
+    let bare = dir.path().join("b");
+    let o = ladybug(&[
+        "run",
+        "nonadaptive-basic",
+        "--duration",
+        "0.05",
+        "--figures",
+        "none",
+        "--quiet",
+        "--out",
+        bare.to_str().unwrap(),
+    ]);
+    assert!(o.status.success() && o.stdout.is_empty(), "{}", stdout(&o));
+    assert_eq!(
+        names(&bare),
+        ["metrics.csv", "summary.json", "trajectories.csv"]
+    );
+    assert_input_error(
+        &ladybug(&["run", "nonadaptive-basic", "--figures", "gif"]),
+        "--figures",
+    );
 }
 
 mod ladybug_geometry_point {

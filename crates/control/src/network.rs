@@ -94,6 +94,9 @@ pub struct CoverageNetwork<S: SensoryFunction> {
     positions: Vec<Point>,
     updates: Vec<RobotUpdate>,
     projections: usize,
+    /// The positions of the last successful evaluation (what `partition` and `updates`
+    /// hold), or empty when they hold nothing valid.
+    evaluated: Vec<Point>,
 }
 
 impl<S: SensoryFunction> CoverageNetwork<S> {
@@ -109,12 +112,14 @@ impl<S: SensoryFunction> CoverageNetwork<S> {
             positions: Vec::new(),
             updates: Vec::new(),
             projections: 0,
+            evaluated: Vec::new(),
         }
     }
 
     /// The step the discrete boundary rule plans for (`None`: the continuous rule only).
     pub fn set_step(&mut self, dt: Option<f64>) {
         self.dt = dt;
+        self.evaluated.clear();
     }
 
     /// The region Q.
@@ -153,9 +158,26 @@ impl<S: SensoryFunction> CoverageNetwork<S> {
     /// result depends only on its own inputs and lands in its own slot, and the first
     /// error is chosen by robot index, so the outcome does not depend on the thread count.
     ///
+    /// An evaluation at the same positions (bit for bit) as the last successful one is not
+    /// repeated: its partition and updates are still there. (A run that records metrics
+    /// between Euler steps evaluates each recorded state once, not twice.)
+    ///
     /// # Errors
     /// [`ControlError::Geometry`] or [`ControlError::Quadrature`].
     pub fn evaluate(&mut self, positions: &[Point]) -> Result<(), ControlError> {
+        let same =
+            |a: &Point, b: &Point| a.x.to_bits() == b.x.to_bits() && a.y.to_bits() == b.y.to_bits();
+        if !positions.is_empty()
+            && self.evaluated.len() == positions.len()
+            && self
+                .evaluated
+                .iter()
+                .zip(positions)
+                .all(|(a, b)| same(a, b))
+        {
+            return Ok(());
+        }
+        self.evaluated.clear();
         self.partition.recompute(&self.region, positions)?;
         let k = self.law.k();
         let n = positions.len();
@@ -190,7 +212,10 @@ impl<S: SensoryFunction> CoverageNetwork<S> {
             .min_by_key(|(i, _)| *i);
         match first_error {
             Some((robot, source)) => Err(ControlError::Quadrature { robot, source }),
-            None => Ok(()),
+            None => {
+                self.evaluated.extend_from_slice(positions);
+                Ok(())
+            }
         }
     }
 }

@@ -6,14 +6,21 @@ use ladybug_geometry::{ConvexPolygon, Point};
 /// Grid resolution per side.
 pub const EXPLORE_GRID: usize = 50;
 
-/// Per-robot visited squares of the 50 × 50 grid.
+/// Squares of the grid, one bit each.
+const SQUARES: usize = EXPLORE_GRID * EXPLORE_GRID;
+/// 64-bit words per robot's visited set.
+const WORDS: usize = SQUARES.div_ceil(64);
+
+/// Per-robot visited squares of the 50 × 50 grid: one bit per square, one flat array for
+/// all robots (40 words, 320 bytes, per robot: 32 MB for 10⁵ robots, where a `bool` per
+/// square took 250 MB).
 #[derive(Debug, Clone)]
 pub struct Explored {
     origin: Point,
     cell: (f64, f64),
     in_region: Vec<bool>,
     region_cells: usize,
-    visited: Vec<Vec<bool>>,
+    visited: Vec<u64>,
     counts: Vec<usize>,
 }
 
@@ -26,7 +33,7 @@ impl Explored {
             (hi.x - lo.x) / EXPLORE_GRID as f64,
             (hi.y - lo.y) / EXPLORE_GRID as f64,
         );
-        let mut in_region = vec![false; EXPLORE_GRID * EXPLORE_GRID];
+        let mut in_region = vec![false; SQUARES];
         for j in 0..EXPLORE_GRID {
             for i in 0..EXPLORE_GRID {
                 let c = Point::new(
@@ -42,7 +49,7 @@ impl Explored {
             cell,
             in_region,
             region_cells,
-            visited: vec![vec![false; EXPLORE_GRID * EXPLORE_GRID]; start.len()],
+            visited: vec![0; WORDS * start.len()],
             counts: vec![0; start.len()],
         };
         for (i, &p) in start.iter().enumerate() {
@@ -60,8 +67,9 @@ impl Explored {
 
     fn mark(&mut self, robot: usize, i: usize, j: usize) {
         let k = j * EXPLORE_GRID + i;
-        if !self.visited[robot][k] {
-            self.visited[robot][k] = true;
+        let (word, bit) = (robot * WORDS + k / 64, 1u64 << (k % 64));
+        if self.visited[word] & bit == 0 {
+            self.visited[word] |= bit;
             if self.in_region[k] {
                 self.counts[robot] += 1;
             }

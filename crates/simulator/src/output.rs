@@ -48,8 +48,14 @@ pub struct RunOutput {
     pub gaussian_centres: Vec<[f64; 2]>,
     /// The metrics at every recorded step (the first at t = 0).
     pub records: Vec<Record>,
-    /// Positions at every recorded step: `trajectory[k][i]` is robot i at `records[k].time`.
+    /// The robots whose positions `trajectory` keeps (all, or a subset: `RunOptions::track`),
+    /// in increasing order.
+    pub tracked: Vec<usize>,
+    /// Positions of the tracked robots at every recorded step: `trajectory[k][j]` is robot
+    /// `tracked[j]` at `records[k].time`.
     pub trajectory: Vec<Vec<[f64; 2]>>,
+    /// Every robot's final position.
+    pub final_positions: Vec<[f64; 2]>,
     /// The final Voronoi cells, robot by robot (counter-clockwise vertices).
     pub final_cells: Vec<Vec<[f64; 2]>>,
 }

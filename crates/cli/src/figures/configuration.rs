@@ -5,6 +5,7 @@ use super::points::{finite_point, segments, thin};
 use super::render::{Scene, draw_error};
 use super::style::{line_style, robot_colour, text_style, titled, widest_text};
 use super::*;
+use ladybug_simulator::tracked_subset;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
@@ -14,22 +15,70 @@ pub(super) struct ConfigurationScene<'a> {
     pub(super) title: &'a str,
 }
 
-impl ConfigurationScene<'_> {
-    /// Number of robots to draw: the most positions any recorded step has, or the cell count.
-    fn robots(&self) -> usize {
-        let in_trajectory = self.run.trajectory.iter().map(Vec::len).max().unwrap_or(0);
-        in_trajectory.max(self.run.final_cells.len())
+/// The robots a configuration figure draws, and where their positions are.
+struct Drawn {
+    /// `(robot, column)`: the robot's index (its colour and its cell) and its column in
+    /// the run's trajectory, in increasing robot order.
+    robots: Vec<(usize, usize)>,
+    /// The robots the run has (drawn or not).
+    of: usize,
+}
+
+impl Drawn {
+    /// The run's tracked robots (or, if it names none, one per trajectory column or cell),
+    /// thinned to at most [`MAX_DRAWN`] by [`tracked_subset`] from [`DRAWN_SEED`].
+    fn of(run: &RunOutput) -> Self {
+        let width = run.trajectory.iter().map(Vec::len).max().unwrap_or(0);
+        let candidates: Vec<(usize, usize)> = if run.tracked.is_empty() {
+            (0..width.max(run.final_cells.len()))
+                .map(|i| (i, i))
+                .collect()
+        } else {
+            run.tracked
+                .iter()
+                .enumerate()
+                .map(|(j, &i)| (i, j))
+                .collect()
+        };
+        let of = run.robots.max(candidates.len());
+        let robots = tracked_subset(candidates.len(), MAX_DRAWN, DRAWN_SEED)
+            .into_iter()
+            .map(|k| candidates[k])
+            .collect();
+        Self { robots, of }
     }
 
+    /// The caption of a figure that shows some of the robots only.
+    fn caption(&self) -> Option<String> {
+        (self.robots.len() < self.of).then(|| {
+            format!(
+                "{} of {} robots drawn (a seeded random subset)",
+                self.robots.len(),
+                self.of
+            )
+        })
+    }
+}
+
+impl ConfigurationScene<'_> {
     /// Bounding box `(x0, x1, y0, y1)` of everything drawn, if anything is.
-    fn bounds(&self) -> Option<(f64, f64, f64, f64)> {
+    fn bounds(&self, drawn: &Drawn) -> Option<(f64, f64, f64, f64)> {
         let run = self.run;
+        let cells = drawn
+            .robots
+            .iter()
+            .filter_map(|&(i, _)| run.final_cells.get(i))
+            .flatten();
+        let positions = run
+            .trajectory
+            .iter()
+            .flat_map(|step| drawn.robots.iter().filter_map(|&(_, j)| step.get(j)));
         let all = run
             .region
             .iter()
             .chain(run.gaussian_centres.iter())
-            .chain(run.final_cells.iter().flatten())
-            .chain(run.trajectory.iter().flatten())
+            .chain(cells)
+            .chain(positions)
             .filter_map(|p| finite_point(*p));
         let mut bounds: Option<(f64, f64, f64, f64)> = None;
         for (x, y) in all {
@@ -45,12 +94,28 @@ impl ConfigurationScene<'_> {
 impl Scene for ConfigurationScene<'_> {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), FigureError> {
         root.fill(&WHITE).map_err(draw_error)?;
-        let area = titled(root, self.title)?;
+        let drawn = Drawn::of(self.run);
+        let mut area = titled(root, self.title)?;
+        if let Some(caption) = drawn.caption() {
+            let (w, _) = area.dim_in_pixel();
+            let (strip, rest) = area.split_vertically(CAPTION_STRIP);
+            let style = text_style(NOTE_SIZE)
+                .color(&RGBColor(90, 90, 90))
+                .pos(Pos::new(HPos::Center, VPos::Center));
+            let at = (
+                i32::try_from(w / 2).unwrap_or(0),
+                (CAPTION_STRIP / 2) as i32,
+            );
+            strip
+                .draw(&Text::new(caption, at, style))
+                .map_err(draw_error)?;
+            area = rest;
+        }
         let (_, area_h) = area.dim_in_pixel();
         let (main, key) = area.split_vertically(area_h.saturating_sub(KEY_STRIP).max(1));
 
         // Data range with the same units per pixel on both axes.
-        let (x0, x1, y0, y1) = self.bounds().unwrap_or((0.0, 1.0, 0.0, 1.0));
+        let (x0, x1, y0, y1) = self.bounds(&drawn).unwrap_or((0.0, 1.0, 0.0, 1.0));
         let span = (x1 - x0).max(y1 - y0);
         let span = if span > 1e-12 * x0.abs().max(y0.abs()).max(1.0) {
             span
@@ -80,6 +145,10 @@ impl Scene for ConfigurationScene<'_> {
         }
         let (xr, yr) = ((cx - half_w)..(cx + half_w), (cy - half_h)..(cy + half_h));
         let px_per_unit = plot_w / (2.0 * half_w);
+        // Position markers: 6 px, smaller when many robots share the plot (about a sixth of
+        // the mean spacing, at least 2 px), so that 2000 robots do not cover it.
+        let spacing = plot_w / (drawn.robots.len().max(1) as f64).sqrt();
+        let radius = (0.15 * spacing).clamp(2.0, 6.0).round() as i32;
 
         let x_ticks = linear_ticks(xr.start, xr.end, step);
         let y_ticks = linear_ticks(yr.start, yr.end, step);
@@ -104,10 +173,13 @@ impl Scene for ConfigurationScene<'_> {
             .map_err(draw_error)?;
 
         let run = self.run;
-        let robots = self.robots();
 
         // Final Voronoi cells: faint tint in the robot's colour, grey outline.
-        for (i, cell) in run.final_cells.iter().enumerate() {
+        for (i, cell) in drawn
+            .robots
+            .iter()
+            .filter_map(|&(i, _)| run.final_cells.get(i).map(|c| (i, c)))
+        {
             let vertices: Vec<(f64, f64)> = cell.iter().filter_map(|p| finite_point(*p)).collect();
             if vertices.len() >= 3 {
                 chart
@@ -143,11 +215,11 @@ impl Scene for ConfigurationScene<'_> {
         }
 
         // Trajectories, broken at missing or non-finite positions.
-        for i in 0..robots {
+        for &(i, j) in &drawn.robots {
             let pieces = segments(
                 run.trajectory
                     .iter()
-                    .map(|step| step.get(i).and_then(|p| finite_point(*p))),
+                    .map(|step| step.get(j).and_then(|p| finite_point(*p))),
             );
             for piece in pieces {
                 let piece = thin(&piece, px_per_unit, px_per_unit);
@@ -162,25 +234,25 @@ impl Scene for ConfigurationScene<'_> {
 
         // Initial positions (hollow circles) and final positions (filled dots, dark rim).
         if let Some(first) = run.trajectory.first() {
-            for (i, p) in first.iter().enumerate() {
-                if let Some(p) = finite_point(*p) {
+            for &(i, j) in &drawn.robots {
+                if let Some(p) = first.get(j).and_then(|p| finite_point(*p)) {
                     // A ring as two discs: plotters' thick circle outlines are dotted in bitmaps.
                     chart
                         .draw_series([
-                            Circle::new(p, 6, robot_colour(i).filled()),
-                            Circle::new(p, 4, WHITE.filled()),
+                            Circle::new(p, radius, robot_colour(i).filled()),
+                            Circle::new(p, (radius - 2).max(1), WHITE.filled()),
                         ])
                         .map_err(draw_error)?;
                 }
             }
         }
         if let Some(last) = run.trajectory.last() {
-            for (i, p) in last.iter().enumerate() {
-                if let Some(p) = finite_point(*p) {
+            for &(i, j) in &drawn.robots {
+                if let Some(p) = last.get(j).and_then(|p| finite_point(*p)) {
                     chart
                         .draw_series([
-                            Circle::new(p, 6, robot_colour(i).filled()),
-                            Circle::new(p, 6, line_style(BLACK, 1)),
+                            Circle::new(p, radius, robot_colour(i).filled()),
+                            Circle::new(p, radius, line_style(BLACK, 1)),
                         ])
                         .map_err(draw_error)?;
                 }

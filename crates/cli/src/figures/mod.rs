@@ -31,13 +31,50 @@ use plotters::prelude::*;
 use render::render;
 use time_series::TimeSeriesScene;
 
-/// One rendered figure: the same drawing as SVG text and as PNG bytes.
+/// One rendered figure: the same drawing as SVG text and as PNG bytes (each empty when
+/// its format was not asked for).
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Figure {
     /// The figure as a standalone SVG document.
     pub svg: String,
     /// The figure as a PNG file (8-bit RGB).
     pub png: Vec<u8>,
+}
+
+/// Which files a figure is written as (`--figures`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
+pub enum Formats {
+    /// SVG and PNG.
+    #[default]
+    All,
+    /// PNG only.
+    Png,
+    /// SVG only.
+    Svg,
+    /// No figures at all (sweeps).
+    None,
+}
+
+impl Formats {
+    /// Whether SVG is drawn.
+    pub fn svg(self) -> bool {
+        matches!(self, Formats::All | Formats::Svg)
+    }
+    /// Whether PNG is drawn.
+    pub fn png(self) -> bool {
+        matches!(self, Formats::All | Formats::Png)
+    }
+    /// Whether anything is drawn.
+    pub fn any(self) -> bool {
+        self != Formats::None
+    }
+    /// The file extensions drawn.
+    pub fn extensions(self) -> Vec<&'static str> {
+        [(self.svg(), "svg"), (self.png(), "png")]
+            .into_iter()
+            .filter_map(|(on, ext)| on.then_some(ext))
+            .collect()
+    }
 }
 
 /// Why a figure could not be rendered.
@@ -75,6 +112,16 @@ const MARGIN: u32 = 14;
 const X_LABEL_AREA: u32 = 48;
 /// Height of the key strip under a configuration plot, in pixels.
 const KEY_STRIP: u32 = 34;
+/// Height of the caption line under a configuration figure's title, in pixels.
+const CAPTION_STRIP: u32 = 24;
+
+/// At most this many robots (their cells, trajectories and positions) are drawn in a
+/// configuration figure: above it, a subset drawn uniformly without replacement
+/// (`ladybug_simulator::tracked_subset` from [`DRAWN_SEED`]), said in a caption under the
+/// title. It keeps a 10⁵-robot figure at a few MB (a full one was 70 MB of SVG).
+pub const MAX_DRAWN: usize = 2000;
+/// The seed of the drawn subset when a run tracks more than [`MAX_DRAWN`] robots.
+pub const DRAWN_SEED: u64 = 2008;
 /// Values whose magnitude exceeds this are treated like infinities (they cannot be given a
 /// finite, non-degenerate axis range).
 const HUGE: f64 = 1e300;
@@ -118,10 +165,22 @@ const CELL_GREY: RGBColor = RGBColor(110, 110, 110);
 /// (outlined, faintly tinted in the robot's colour), and the Gaussian centres (red ×), with a key
 /// strip under the plot. Title = `title`. Equal aspect ratio: one unit is as long on both axes.
 ///
+/// The robots drawn are the run's tracked ones (`RunOutput::tracked`), at most [`MAX_DRAWN`]
+/// of them: a larger set is thinned to a seeded subset, and a figure that shows fewer robots
+/// than the run has says so in a caption ("2000 of 100000 robots drawn").
+///
 /// Non-finite coordinates are skipped (a trajectory is broken where one occurs). An empty run
 /// gives empty unit-square axes.
-pub fn configuration(run: &RunOutput, title: &str) -> Result<Figure, FigureError> {
-    render(&ConfigurationScene { run, title }, CONFIGURATION_SIZE)
+pub fn configuration(
+    run: &RunOutput,
+    title: &str,
+    formats: Formats,
+) -> Result<Figure, FigureError> {
+    render(
+        &ConfigurationScene { run, title },
+        CONFIGURATION_SIZE,
+        formats,
+    )
 }
 
 /// Fig. 4/5/7/8/9 style: time series of several runs on common axes, with a legend.
@@ -137,6 +196,7 @@ pub fn time_series(
     y_label: &str,
     series: &[(String, Vec<(f64, f64)>)],
     log_y: bool,
+    formats: Formats,
 ) -> Result<Figure, FigureError> {
     render(
         &TimeSeriesScene {
@@ -146,5 +206,6 @@ pub fn time_series(
             log_y,
         },
         TIME_SERIES_SIZE,
+        formats,
     )
 }

@@ -1,6 +1,6 @@
 //! Rendering a scene on both backends: SVG text and an RGB bitmap encoded to PNG.
 
-use super::{FONT_BYTES, FONT_FAMILY, Figure, FigureError};
+use super::{FONT_BYTES, FONT_FAMILY, Figure, FigureError, Formats};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::{FontStyle, register_font};
@@ -20,31 +20,33 @@ pub(super) fn ensure_font() -> Result<(), FigureError> {
     if ok { Ok(()) } else { Err(FigureError::Font) }
 }
 
-/// Renders `scene` as SVG and as PNG.
+/// Renders `scene` as SVG and as PNG, each if `formats` asks for it (else left empty).
 pub(super) fn render(
     scene: &impl Scene,
     (width, height): (u32, u32),
+    formats: Formats,
 ) -> Result<Figure, FigureError> {
     ensure_font()?;
 
     let mut svg = String::new();
-    {
+    if formats.svg() {
         let root = SVGBackend::with_string(&mut svg, (width, height)).into_drawing_area();
         scene.draw(&root)?;
         root.present().map_err(draw_error)?;
     }
 
-    let mut rgb = vec![0_u8; width as usize * height as usize * 3];
-    {
-        let root = BitMapBackend::with_buffer(&mut rgb, (width, height)).into_drawing_area();
-        scene.draw(&root)?;
-        root.present().map_err(draw_error)?;
+    let mut png = Vec::new();
+    if formats.png() {
+        let mut rgb = vec![0_u8; width as usize * height as usize * 3];
+        {
+            let root = BitMapBackend::with_buffer(&mut rgb, (width, height)).into_drawing_area();
+            scene.draw(&root)?;
+            root.present().map_err(draw_error)?;
+        }
+        png = encode_png(&rgb, width, height)?;
     }
 
-    Ok(Figure {
-        svg,
-        png: encode_png(&rgb, width, height)?,
-    })
+    Ok(Figure { svg, png })
 }
 
 /// Encodes an 8-bit RGB buffer as PNG.

@@ -6,6 +6,21 @@ use super::style::{robot_colour, series_colour};
 use super::*;
 use ladybug_simulator::Record;
 
+/// Both formats (what every test here checks).
+fn configuration(run: &RunOutput, title: &str) -> Result<Figure, FigureError> {
+    super::configuration(run, title, Formats::All)
+}
+
+/// Both formats.
+fn time_series(
+    title: &str,
+    y_label: &str,
+    series: &[Series],
+    log_y: bool,
+) -> Result<Figure, FigureError> {
+    super::time_series(title, y_label, series, log_y, Formats::All)
+}
+
 /// A labelled time series, as `time_series` takes it.
 type Series = (String, Vec<(f64, f64)>);
 
@@ -67,6 +82,8 @@ fn sample_run(width: f64) -> RunOutput {
         region: vec![[0.0, 0.0], [width, 0.0], [width, 1.0], [0.0, 1.0]],
         gaussian_centres: vec![[width / 6.0, 1.0 / 6.0], [width * 5.0 / 6.0, 5.0 / 6.0]],
         records: (0..steps).map(|k| record(k as f64 * 0.01)).collect(),
+        tracked: (0..robots).collect(),
+        final_positions: trajectory.last().cloned().unwrap_or_default(),
         trajectory,
         final_cells,
     }
@@ -84,7 +101,9 @@ fn empty_run() -> RunOutput {
         region: Vec::new(),
         gaussian_centres: Vec::new(),
         records: Vec::new(),
+        tracked: Vec::new(),
         trajectory: Vec::new(),
+        final_positions: Vec::new(),
         final_cells: Vec::new(),
     }
 }
@@ -356,4 +375,59 @@ fn thinning_keeps_ends_and_drops_subpixel_steps() {
     assert_eq!(kept.first(), points.first());
     assert_eq!(kept.last(), points.last());
     assert!(kept.len() < 250 && kept.len() > 150, "{}", kept.len());
+}
+
+/// A run of `robots` robots on a jittered lattice with short straight trajectories and
+/// square cells, every robot tracked.
+fn lattice_run(robots: usize) -> RunOutput {
+    let side = (robots as f64).sqrt().ceil() as usize;
+    let h = 1.0 / side as f64;
+    let at = |i: usize, s: f64| {
+        let (a, b) = ((i % side) as f64, (i / side) as f64);
+        [(a + 0.5) * h + 0.2 * h * s, (b + 0.5) * h]
+    };
+    let mut run = sample_run(1.0);
+    run.robots = robots;
+    run.tracked = (0..robots).collect();
+    run.trajectory = (0..3)
+        .map(|k| (0..robots).map(|i| at(i, k as f64 / 2.0)).collect())
+        .collect();
+    run.records.truncate(3);
+    run.final_positions = run.trajectory[2].clone();
+    run.final_cells = (0..robots)
+        .map(|i| {
+            let (a, b) = ((i % side) as f64 * h, (i / side) as f64 * h);
+            vec![[a, b], [a + h, b], [a + h, b + h], [a, b + h]]
+        })
+        .collect();
+    run
+}
+
+/// Above MAX_DRAWN robots the figure draws a seeded subset, says so in a caption, and
+/// stays small; below it, no caption. Only the formats asked for are drawn.
+#[test]
+fn large_runs_draw_a_captioned_subset() {
+    let small = configuration(&lattice_run(400), "small").expect("renders");
+    assert!(!small.svg.contains("robots drawn"));
+    let run = lattice_run(20_000);
+    let big = configuration(&run, "big").expect("renders");
+    check(&big, CONFIGURATION_SIZE, "big");
+    assert!(
+        big.svg.contains("2000 of 20000 robots drawn"),
+        "the caption says what is drawn"
+    );
+    // 2000 cells, trajectories and markers: well under the 3 MB a full 20000 would take
+    // at ~150 bytes per element (the 10⁵-robot figure was 70 MB).
+    assert!(big.svg.len() < 3_000_000, "SVG of {} bytes", big.svg.len());
+    // Exactly MAX_DRAWN cells are drawn: count the tinted cell polygons of the SVG.
+    let polygons = big.svg.matches("<polygon").count();
+    assert!(
+        (MAX_DRAWN..MAX_DRAWN + 10).contains(&polygons),
+        "{polygons} polygons"
+    );
+    assert_eq!(big, configuration(&run, "big").expect("renders"));
+    let png_only = super::configuration(&run, "big", Formats::Png).expect("renders");
+    assert!(png_only.svg.is_empty() && png_only.png == big.png);
+    let none = super::configuration(&run, "big", Formats::None).expect("renders");
+    assert!(none.svg.is_empty() && none.png.is_empty());
 }
