@@ -47,11 +47,14 @@ impl<S: SensoryFunction> AdaptiveSimulation<S> {
     /// # Errors
     /// As the evaluation.
     pub fn metrics(&mut self) -> Result<AdaptiveMetrics, ControlError> {
-        let mut rates = std::mem::take(&mut self.compact);
-        rates.resize(self.sys.robots() * compact_len(self.sys.basis.len()), 0.0);
-        let result = self.sys.evaluate(self.time, &self.state, &mut rates, true);
-        self.compact = rates;
-        result?;
+        if !self.fresh {
+            let mut rates = std::mem::take(&mut self.compact);
+            rates.resize(self.sys.robots() * compact_len(self.sys.basis.len()), 0.0);
+            let result = self.sys.evaluate(self.time, &self.state, &mut rates, true);
+            self.compact = rates;
+            result?;
+            self.fresh = true;
+        }
         let m = self.sys.basis.len();
         let n = self.sys.robots();
         let mut cells = Vec::with_capacity(n);

@@ -23,6 +23,11 @@ pub struct AdaptiveSimulation<S: SensoryFunction> {
     pub(super) rates: Vec<f64>,
     /// Compact rates ([`compact_len`] per robot) of the semi-implicit step.
     pub(super) compact: Vec<f64>,
+    /// Whether `compact` and the system's buffers (partition, estimates, F â) hold the
+    /// semi-implicit evaluation at the current time and state, so that the next
+    /// semi-implicit step need not repeat it (a run that records metrics between steps
+    /// evaluates each recorded state once, not twice).
+    pub(super) fresh: bool,
     pub(super) truth_parameters: Vec<f64>,
     /// `1/Γ_jj`, for the semi-implicit step.
     pub(super) inv_gain: Vec<f64>,
@@ -116,6 +121,7 @@ impl<S: SensoryFunction> AdaptiveSimulation<S> {
             state,
             rates: Vec::new(),
             compact,
+            fresh: true,
             truth_parameters,
             time: 0.0,
             dt,
@@ -139,6 +145,7 @@ impl<S: SensoryFunction> AdaptiveSimulation<S> {
                 let mut x = std::mem::take(&mut self.scratch);
                 x.clear();
                 x.extend_from_slice(&self.state);
+                self.fresh = false;
                 let result = self.stepper.step(&mut self.sys, self.time, self.dt, &mut x);
                 if result.is_ok() {
                     std::mem::swap(&mut self.state, &mut x);
@@ -151,7 +158,12 @@ impl<S: SensoryFunction> AdaptiveSimulation<S> {
                 // Every rate is evaluated before the state changes, so the update can be
                 // made in place (no copy of the state) and an error leaves it unchanged.
                 let mut rates = std::mem::take(&mut self.compact);
-                let result = self.sys.evaluate(self.time, &self.state, &mut rates, true);
+                let result = if self.fresh {
+                    Ok(())
+                } else {
+                    self.sys.evaluate(self.time, &self.state, &mut rates, true)
+                };
+                self.fresh = false;
                 if result.is_ok() {
                     let mut x = std::mem::take(&mut self.state);
                     self.semi_implicit_update(&mut x, &rates);
@@ -200,6 +212,7 @@ impl<S: SensoryFunction> AdaptiveSimulation<S> {
     /// As the evaluation.
     pub fn evaluate(&mut self) -> Result<&[f64], ControlError> {
         self.rates.resize(self.state.len(), 0.0);
+        self.fresh = false;
         self.sys
             .evaluate(self.time, &self.state, &mut self.rates, false)?;
         Ok(&self.rates)
@@ -228,6 +241,7 @@ impl<S: SensoryFunction> AdaptiveSimulation<S> {
             });
         }
         self.state.copy_from_slice(state);
+        self.fresh = false;
         Ok(())
     }
 
