@@ -8,6 +8,7 @@ mod cells;
 mod figures;
 mod outputs;
 mod reproduce;
+mod swarm;
 
 use clap::{Parser, Subcommand, ValueEnum};
 use ladybug_simulator::{
@@ -80,6 +81,12 @@ enum Command {
         #[arg(long, default_value_t = 1e-11)]
         tolerance: f64,
     },
+    /// One robot process of a distributed swarm: its own share of the scenario, every other
+    /// robot's state over Zenoh (needs the `swarm` feature).
+    Robot(swarm::RobotArgs),
+    /// Spawn N robot processes on 127.0.0.1, observe them (with deaths and freezes), and
+    /// write the outputs of `run` plus swarm.json (needs the `swarm` feature).
+    Swarm(swarm::SwarmArgs),
 }
 
 #[derive(Subcommand)]
@@ -191,6 +198,8 @@ fn dispatch(cli: Cli) -> Result<(), CliError> {
             Ok(())
         }
         Command::Cells { input, tolerance } => cells::cells(&input, tolerance),
+        Command::Robot(args) => swarm::robot(args),
+        Command::Swarm(args) => swarm::swarm(args),
     }
 }
 
