@@ -361,8 +361,15 @@ mod with_transport {
                     .arg("--listen")
                     .arg(format!("tcp/127.0.0.1:{}", u32::from(port) + 1 + i as u32))
                     .arg("--connect")
-                    .arg(format!("tcp/127.0.0.1:{port}"))
-                    .arg("--supervised")
+                    .arg(format!("tcp/127.0.0.1:{port}"));
+                // Robot i dials the observer and every robot started before it: a full
+                // mesh by construction (gossip alone left some pairs unlinked on a loaded
+                // machine, and peers do not relay for each other).
+                for j in 0..i {
+                    c.arg("--connect")
+                        .arg(format!("tcp/127.0.0.1:{}", u32::from(port) + 1 + j as u32));
+                }
+                c.arg("--supervised")
                     .arg(std::process::id().to_string())
                     .stdin(Stdio::null())
                     .stdout(Stdio::null());

@@ -59,7 +59,7 @@ pub fn open_session(cfg: &NetConfig) -> Result<zenoh::Session, RuntimeError> {
         r#"{{
   mode: "peer",
   listen: {{ endpoints: {listen} }},
-  connect: {{ endpoints: {connect} }},
+  connect: {{ endpoints: {connect}, retry: {{ period_init_ms: 50, period_max_ms: 1000, period_increase_factor: 2 }} }},
   scouting: {{ multicast: {{ enabled: false }}, gossip: {{ enabled: true }} }},
   transport: {{ link: {{ tx: {{ lease: {lease}, keep_alive: 4 }} }} }},
 }}"#,
@@ -245,6 +245,12 @@ pub fn run_robot(
     let mut dirty = true;
     let mut waiting: Option<(Instant, Vec<(usize, u64)>)> = None;
     while !stop.load(Ordering::Relaxed) {
+        // What arrived first, even when the robot runs behind its ticks.
+        while let Ok(e) = rx.try_recv() {
+            if !matches!(e, Event::Start(_)) {
+                dirty |= robot.handle(e)?;
+            }
+        }
         let now = Instant::now();
         while let Some(m) = robot.shim.due(now) {
             dirty |= robot.node.receive(m);
@@ -299,12 +305,6 @@ pub fn run_robot(
             Ok(e) => dirty |= robot.handle(e)?,
             Err(RecvTimeoutError::Timeout) => {}
             Err(RecvTimeoutError::Disconnected) => break,
-        }
-        // Drain what else is there without waiting.
-        while let Ok(e) = rx.try_recv() {
-            if !matches!(e, Event::Start(_)) {
-                dirty |= robot.handle(e)?;
-            }
         }
     }
     drop(robot);
