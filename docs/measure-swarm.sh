@@ -9,8 +9,9 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 out=${1:-out/measure-swarm}
 mkdir -p "$out"
-cargo build --release --locked --features swarm -q
-bin=target/release/ladybug
+# LADYBUG=path: use that build instead of building one.
+if [ -z "${LADYBUG:-}" ]; then cargo build --release --locked --features swarm -q; fi
+bin=${LADYBUG:-target/release/ladybug}
 for n in 4 8 16 32; do
   for range in none 0.6; do
     dir="$out/n$n-range-$range"

@@ -19,15 +19,25 @@ fn serial() -> std::sync::MutexGuard<'static, ()> {
     ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner())
 }
 
-/// A spawned swarm, SIGKILLed on drop if still running.
-struct Guard(Child);
+/// A spawned swarm, SIGKILLed on drop if still running (its robots then die with it).
+struct Guard(Option<Child>);
+
+impl Guard {
+    fn child(&mut self) -> &mut Child {
+        self.0
+            .as_mut()
+            .expect("the child is held until the guard is dropped")
+    }
+}
 
 impl Drop for Guard {
     fn drop(&mut self) {
-        if let Ok(None) = self.0.try_wait() {
-            let _ = self.0.kill();
+        if let Some(c) = &mut self.0 {
+            if let Ok(None) = c.try_wait() {
+                let _ = c.kill();
+            }
+            let _ = c.wait();
         }
-        let _ = self.0.wait();
     }
 }
 
@@ -45,8 +55,10 @@ fn processes_with(needle: &str) -> Vec<u32> {
             continue;
         }
         if let Ok(cmd) = std::fs::read(e.path().join("cmdline")) {
-            let cmd = String::from_utf8_lossy(&cmd).replace('\0', " ");
-            if cmd.contains(needle) && cmd.contains("robot") {
+            let cmd = String::from_utf8_lossy(&cmd);
+            let args: Vec<&str> = cmd.split('\0').collect();
+            // `ladybug robot … --swarm-id <needle> …`
+            if args.get(1) == Some(&"robot") && args.contains(&needle) {
                 out.push(pid);
             }
         }
@@ -78,18 +90,13 @@ fn swarm(id: &str, args: &[&str], limit: Duration) -> Output {
         .stderr(Stdio::piped())
         .spawn()
         .expect("the binary runs");
-    let mut g = Guard(child);
+    let mut g = Guard(Some(child));
     let t0 = Instant::now();
-    while g.0.try_wait().unwrap().is_none() {
+    while g.child().try_wait().unwrap().is_none() {
         assert!(t0.elapsed() < limit, "ladybug swarm took over {limit:?}");
         std::thread::sleep(Duration::from_millis(20));
     }
-    let child = std::mem::replace(
-        &mut g.0,
-        Command::new("true").spawn().expect("a placeholder"),
-    );
-    let out = child.wait_with_output().unwrap();
-    drop(g);
+    let out = g.0.take().unwrap().wait_with_output().unwrap();
     assert_no_robots_left(id);
     out
 }
@@ -263,7 +270,8 @@ fn loss_and_delay_do_not_change_lockstep() {
 }
 
 /// The asynchronous case: 8 robots, 30% loss, a delay of three periods; the final
-/// H within 2% of the lock-step run's (= `ladybug run`'s) at the same duration.
+/// H within 2% of the lock-step run's (= `ladybug run`'s) at the same duration (t = 5,
+/// as the done-means command).
 #[test]
 fn async_with_loss_and_delay_ends_near_lockstep() {
     let _s = serial();
@@ -277,7 +285,7 @@ fn async_with_loss_and_delay_ends_near_lockstep() {
             "--robots",
             "8",
             "--duration",
-            "2",
+            "5",
             "--mode",
             "async",
             "--period-ms",
@@ -300,7 +308,7 @@ fn async_with_loss_and_delay_ends_near_lockstep() {
         "--robots",
         "8",
         "--duration",
-        "2",
+        "5",
         "--quiet",
         "--out",
         b.to_str().unwrap(),
@@ -462,7 +470,7 @@ fn interrupted_swarms_leave_no_robots() {
             .stderr(Stdio::piped())
             .spawn()
             .unwrap();
-        let mut g = Guard(child);
+        let mut g = Guard(Some(child));
         let t0 = Instant::now();
         while processes_with(&id).len() < 4 {
             assert!(
@@ -473,7 +481,7 @@ fn interrupted_swarms_leave_no_robots() {
         }
         std::thread::sleep(Duration::from_millis(500));
         let st = Command::new("kill")
-            .args([sig, &g.0.id().to_string()])
+            .args([sig, &g.child().id().to_string()])
             .status()
             .unwrap();
         assert!(st.success());

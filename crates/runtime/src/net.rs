@@ -41,8 +41,13 @@ pub struct NetConfig {
     pub lease_ms: u64,
 }
 
+/// A transport error on one line (Zenoh's messages may span several).
 fn transport(e: impl std::fmt::Display) -> RuntimeError {
-    RuntimeError::Transport(e.to_string())
+    RuntimeError::Transport(one_line(&e.to_string()))
+}
+
+fn one_line(s: &str) -> String {
+    s.split_whitespace().collect::<Vec<_>>().join(" ")
 }
 
 fn json_list(v: &[String]) -> String {
@@ -243,7 +248,7 @@ pub fn run_robot(
     robot.publish_state(&state_pub, &first)?;
 
     let mut dirty = true;
-    let mut waiting: Option<(Instant, Vec<(usize, u64)>)> = None;
+    let mut waiting: Option<(Instant, Vec<(usize, u64)>, Duration)> = None;
     while !stop.load(Ordering::Relaxed) {
         // What arrived first, even when the robot runs behind its ticks.
         while let Ok(e) = rx.try_recv() {
@@ -280,20 +285,23 @@ pub fn run_robot(
                         continue;
                     }
                     Attempt::Wait { needed } => {
-                        let since = waiting.take().map_or(now, |(t, _)| t);
-                        waiting = Some((since, needed));
+                        let (since, pause) = waiting.take().map_or((now, retry), |w| (w.0, w.2));
+                        waiting = Some((since, needed, pause));
                     }
                     Attempt::Finished => {}
                 }
             }
-            if let Some((since, needed)) = &mut waiting {
-                if now.duration_since(*since) >= retry {
+            // Re-query what is still missing, backing off (20 ms, 40 ms, ... up to 1 s) so
+            // that a slow round on a loaded machine does not become a storm of queries.
+            if let Some((since, needed, pause)) = &mut waiting {
+                if now.duration_since(*since) >= *pause {
                     for &(j, r) in needed.iter() {
                         robot.query(j, r)?;
                     }
                     *since = now;
+                    *pause = (*pause * 2).min(Duration::from_secs(1));
                 }
-                next_wake = next_wake.min(*since + retry);
+                next_wake = next_wake.min(*since + *pause);
             }
         }
         if let Some(t) = robot.shim.next_due() {
