@@ -117,6 +117,7 @@ pub struct SwarmArgs {
 }
 
 /// Parse `I@T`.
+#[cfg_attr(not(feature = "swarm"), allow(dead_code))]
 fn parse_event(option: &str, v: &str, robots: usize) -> Result<(usize, f64), CliError> {
     let bad = || {
         CliError::Input(format!(

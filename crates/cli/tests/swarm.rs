@@ -6,6 +6,8 @@
 //! fails (the guard's `Drop`; the robots die with their swarm by `PR_SET_PDEATHSIG`);
 //! each ends by checking that no process of its swarm id is left.
 #![cfg(feature = "swarm")]
+// `robots_alive` is read from the CSV as f64: small integers, compared exactly.
+#![allow(clippy::float_cmp)]
 
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -486,14 +488,14 @@ fn interrupted_swarms_leave_no_robots() {
             .unwrap();
         assert!(st.success());
         let t0 = Instant::now();
-        while g.0.try_wait().unwrap().is_none() {
+        while g.child().try_wait().unwrap().is_none() {
             assert!(
                 t0.elapsed() < Duration::from_secs(10),
                 "the swarm did not end"
             );
             std::thread::sleep(Duration::from_millis(20));
         }
-        let status = g.0.try_wait().unwrap().unwrap();
+        let status = g.child().try_wait().unwrap().unwrap();
         if k == "term" {
             assert_eq!(status.code(), Some(1));
         }

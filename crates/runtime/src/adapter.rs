@@ -306,6 +306,8 @@ pub fn step(
 /// operation: explicit Euler for p, Λ and λ from the compact rates, then
 /// `(Γ⁻¹ + dt γ Λ⁺) â⁺ = Γ⁻¹ â + dt (−F â + γ λ⁺ − ζ Σ_j l_ij (â − â_j))` by Cholesky; â keeps
 /// its value if a pivot is not positive.
+// Index loops on purpose: the adaptation crate's arithmetic, operation for operation.
+#[allow(clippy::needless_range_loop)]
 fn semi_implicit_update(
     know: &RobotKnowledge,
     g: &ladybug_adaptation::AdaptationGains,

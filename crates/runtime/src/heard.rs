@@ -245,6 +245,8 @@ mod tests {
     }
 
     #[test]
+    // The bounds compared exactly are 0 and R themselves (no arithmetic on them).
+    #[allow(clippy::float_cmp)]
     fn exact_gather_uses_only_the_round_and_bounds_the_rest() {
         let mut h = Heard::new(0, 4, None);
         for j in 1..4 {

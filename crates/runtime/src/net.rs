@@ -248,7 +248,7 @@ pub fn run_robot(
     robot.publish_state(&state_pub, &first)?;
 
     let mut dirty = true;
-    let mut waiting: Option<(Instant, Vec<(usize, u64)>, Duration)> = None;
+    let mut waiting: Option<Waiting> = None;
     while !stop.load(Ordering::Relaxed) {
         // What arrived first, even when the robot runs behind its ticks.
         while let Ok(e) = rx.try_recv() {
@@ -319,6 +319,9 @@ pub fn run_robot(
     let _ = session.close().wait();
     Ok(())
 }
+
+/// Since when a lock-step round waits, the states it needs, and the re-query pause.
+type Waiting = (Instant, Vec<(usize, u64)>, Duration);
 
 struct Robot<'a> {
     node: RobotNode,
@@ -534,11 +537,7 @@ pub fn run_swarm(
         }
         match rx.recv_timeout(Duration::from_millis(10)) {
             Ok(Event::Telemetry(b)) => obs.record(TelemetryMsg::decode(&b)?),
-            Ok(Event::Alive(i, a)) => {
-                if i < n && !a {
-                    gone[i] = true;
-                }
-            }
+            Ok(Event::Alive(i, false)) if i < n => gone[i] = true,
             _ => {}
         }
         while let Ok(e) = rx.try_recv() {

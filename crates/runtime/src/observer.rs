@@ -318,9 +318,9 @@ impl Observation {
                     })?;
                     let mut q = 0.0;
                     let mut e2 = 0.0;
-                    for j in 0..m {
-                        let d = a_hat[j] - a.parameters[j];
-                        q += d * d / a.gains.gain()[j];
+                    for ((ah, at), g) in a_hat.iter().zip(&a.parameters).zip(a.gains.gain()) {
+                        let d = ah - at;
+                        q += d * d / g;
                         e2 += d * d;
                     }
                     quad += 0.5 * q;

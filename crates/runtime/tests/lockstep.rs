@@ -116,6 +116,6 @@ fn range_certifies_or_reports() {
     let uncertified = short.iter().flatten().filter(|t| !t.certified).count();
     assert!(uncertified > 0);
     for t in short.iter().flatten().filter(|t| !t.certified) {
-        assert_eq!(t.own_cell_area, 0.0);
+        assert_eq!(t.own_cell_area.to_bits(), 0f64.to_bits());
     }
 }
