@@ -3,7 +3,7 @@
 //! | status | meaning | variants |
 //! |---:|---|---|
 //! | 0 | success | |
-//! | 1 | the environment failed: a file or directory that cannot be written, standard output closed | [`CliError::CreateDir`], [`CliError::Write`], [`CliError::Stdout`] |
+//! | 1 | the environment failed: a file or directory that cannot be written, standard output closed, a swarm's transport or robot process, a build without the swarm commands | [`CliError::CreateDir`], [`CliError::Write`], [`CliError::Stdout`], [`CliError::SwarmNotBuilt`], [`CliError::Runtime`], [`CliError::Orphaned`], [`CliError::CurrentExe`] |
 //! | 2 | bad input: the message names the argument, file or field and the value | [`CliError::Usage`] … [`CliError::RunInput`] |
 //! | 70 | an internal error (a bug in ladybug; sysexits' `EX_SOFTWARE`): no valid input reaches it | [`CliError::Internal`] |
 
@@ -105,6 +105,28 @@ pub enum CliError {
     /// Standard output cannot be written (closed pipe, full disk).
     #[error("cannot write to standard output: {0}")]
     Stdout(#[source] std::io::Error),
+    /// The swarm commands were asked for in a build without them.
+    #[error(
+        "this ladybug was built without the swarm transport (Zenoh); build it with `cargo build --release --features swarm` (or run `cargo run --release --features swarm -- swarm ...`)"
+    )]
+    SwarmNotBuilt,
+    /// A scenario or option the distributed runtime cannot run as given.
+    #[error("{0}")]
+    RuntimeInput(#[source] ladybug_runtime::RuntimeError),
+    /// The distributed runtime failed: the transport, a robot process, a timeout.
+    #[error("{0}")]
+    Runtime(#[source] ladybug_runtime::RuntimeError),
+    /// A robot started by `ladybug swarm` whose swarm is already gone.
+    #[error("robot {robot}: the swarm (process {parent}) is gone")]
+    Orphaned {
+        /// The robot.
+        robot: usize,
+        /// The swarm's process id.
+        parent: u32,
+    },
+    /// The program cannot find its own executable (to start the robots).
+    #[error("cannot find the ladybug program: {0}")]
+    CurrentExe(#[source] std::io::Error),
     /// A bug in ladybug.
     #[error(
         "internal error: {0} (this is a bug in ladybug; please report it with the command line)"
@@ -158,10 +180,15 @@ impl CliError {
             | CliError::CellsJson { .. }
             | CliError::CellsGeometry { .. }
             | CliError::Invalid { .. }
-            | CliError::RunInput { .. } => EXIT_INPUT,
-            CliError::CreateDir { .. } | CliError::Write { .. } | CliError::Stdout(_) => {
-                EXIT_ENVIRONMENT
-            }
+            | CliError::RunInput { .. }
+            | CliError::RuntimeInput(_) => EXIT_INPUT,
+            CliError::CreateDir { .. }
+            | CliError::Write { .. }
+            | CliError::Stdout(_)
+            | CliError::SwarmNotBuilt
+            | CliError::Runtime(_)
+            | CliError::Orphaned { .. }
+            | CliError::CurrentExe(_) => EXIT_ENVIRONMENT,
             CliError::Internal(_) => EXIT_INTERNAL,
         }
     }

@@ -8,6 +8,8 @@
 //! A new subcommand is a variant of [`Command`] (its arguments a `clap::Args` struct in its
 //! own module) and an arm of [`dispatch`].
 
+mod swarm;
+
 use clap::{Parser, Subcommand};
 use ladybug_cli::{cells, progress, reproduce, run};
 use ladybug_simulator::{BUILTIN_NAMES, ScenarioError, builtin};
@@ -53,6 +55,12 @@ enum Command {
         #[arg(long, default_value_t = ladybug_quadrature::DEFAULT_TOLERANCE)]
         tolerance: f64,
     },
+    /// One robot process of a distributed swarm: its own share of the scenario, every other
+    /// robot's state over Zenoh (needs the `swarm` feature).
+    Robot(swarm::RobotArgs),
+    /// Spawn N robot processes on 127.0.0.1, observe them (with deaths and freezes), and
+    /// write the outputs of `run` plus swarm.json (needs the `swarm` feature).
+    Swarm(swarm::SwarmArgs),
 }
 
 #[derive(Subcommand)]
@@ -118,6 +126,8 @@ fn dispatch(cli: Cli) -> Result<(), CliError> {
             let text = cells::read_input(&input)?;
             print(&(cells::cells_json(&input, &text, tolerance)? + "\n"))
         }
+        Command::Robot(args) => swarm::robot(args),
+        Command::Swarm(args) => swarm::swarm(args),
     }
 }
 
