@@ -37,7 +37,10 @@ const METRICS: [(&str, &str); 9] = [
 fn fmt_ci(key: &str, xs: &[f64]) -> String {
     let count = matches!(key, "pe_robots" | "steps");
     let num = |x: f64| {
-        if count {
+        if count && x.fract() == 0.0 {
+            // A count, or the mean of equal counts: an integer.
+            format!("{x:.0}")
+        } else if count {
             format!("{x:.1}")
         } else {
             format!("{x:.4e}")
@@ -171,4 +174,20 @@ pub fn report(by_name: &[(&str, Vec<RunSummary>)], seeds: u64, formats: Formats)
         s.push_str(&format!("\n![{stem}](figures/{stem}.{ext})\n"));
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::fmt_ci;
+
+    #[test]
+    fn counts_print_as_integers_and_their_spread_as_a_mean() {
+        // Equal counts (every seed takes 3000 steps): an integer, not "3000.0".
+        assert_eq!(fmt_ci("steps", &[3000.0; 8]), "3000 (no spread)");
+        assert_eq!(fmt_ci("pe_robots", &[10.0]), "10");
+        // Unequal counts: their mean, which need not be an integer.
+        assert!(fmt_ci("pe_robots", &[9.0, 10.0]).starts_with("9.5 ± "));
+        // Not a count: scientific notation as before.
+        assert_eq!(fmt_ci("final_cost", &[0.25; 3]), "2.5000e-1 (no spread)");
+    }
 }

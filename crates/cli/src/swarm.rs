@@ -42,7 +42,7 @@ pub struct RobotArgs {
     #[arg(long, default_value_t = 20)]
     pub period_ms: u64,
     /// Use only the states of robots within this distance (communication range).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub range: Option<f64>,
     /// Liveliness lease, ms: a frozen robot is dropped after at most two.
     #[arg(long, default_value_t = 1000)]
@@ -54,7 +54,7 @@ pub struct RobotArgs {
     #[arg(long)]
     pub connect: Vec<String>,
     /// Injected loss probability of every state message received (seeded shim).
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub drop: f64,
     /// Injected delay of every state message received, ms.
     #[arg(long, default_value_t = 0)]
@@ -88,10 +88,10 @@ pub struct SwarmArgs {
     #[arg(long, default_value_t = 20)]
     pub period_ms: u64,
     /// Communication range.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub range: Option<f64>,
     /// Injected loss probability (per state message received).
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub drop: f64,
     /// Injected delay, ms.
     #[arg(long, default_value_t = 0)]

@@ -74,30 +74,36 @@ pub(super) fn no_data_label(label: &str, axis: YAxis) -> String {
     }
 }
 
-/// Picks the plot corner whose legend-sized box covers the fewest curve samples.
-/// `legend` is the legend's size as fractions of the plot's width and height; the extents
-/// map data to the unit square.
-pub(super) fn legend_corner(
+/// Picks where the legend goes: of the four corners, then the four edge midpoints and the
+/// centre (in that order of preference), the first position whose legend-sized box covers
+/// the fewest curve samples, so that a legend sits where no data is whenever such a place
+/// exists (the corners alone were all covered in Fig. 9b: curves rise from the lower left
+/// and run flat to the right at both ends of the range). `legend` is the legend's size as
+/// fractions of the plot's width and height; the extents map data to the unit square.
+pub(super) fn legend_position(
     prepared: &[Prepared<'_>],
     (x0, x1): (f64, f64),
     (y0, y1): (f64, f64),
     legend: (f64, f64),
 ) -> SeriesLabelPosition {
     let (lw, lh) = (legend.0.min(1.0), legend.1.min(1.0));
+    let (low_x, mid_x, high_x) = ((0.0, lw), (0.5 - lw / 2.0, 0.5 + lw / 2.0), (1.0 - lw, 1.0));
+    let (low_y, mid_y, high_y) = ((0.0, lh), (0.5 - lh / 2.0, 0.5 + lh / 2.0), (1.0 - lh, 1.0));
     // (position, x range, y range) in unit-square coordinates, y up; in order of preference.
-    let corners = [
-        (
-            SeriesLabelPosition::UpperRight,
-            (1.0 - lw, 1.0),
-            (1.0 - lh, 1.0),
-        ),
-        (SeriesLabelPosition::UpperLeft, (0.0, lw), (1.0 - lh, 1.0)),
-        (SeriesLabelPosition::LowerRight, (1.0 - lw, 1.0), (0.0, lh)),
-        (SeriesLabelPosition::LowerLeft, (0.0, lw), (0.0, lh)),
+    let places = [
+        (SeriesLabelPosition::UpperRight, high_x, high_y),
+        (SeriesLabelPosition::UpperLeft, low_x, high_y),
+        (SeriesLabelPosition::LowerRight, high_x, low_y),
+        (SeriesLabelPosition::LowerLeft, low_x, low_y),
+        (SeriesLabelPosition::MiddleRight, high_x, mid_y),
+        (SeriesLabelPosition::UpperMiddle, mid_x, high_y),
+        (SeriesLabelPosition::MiddleLeft, low_x, mid_y),
+        (SeriesLabelPosition::LowerMiddle, mid_x, low_y),
+        (SeriesLabelPosition::MiddleMiddle, mid_x, mid_y),
     ];
-    let mut counts = [0_usize; 4];
+    let mut counts = [0_usize; 9];
     let mut count = |u: f64, v: f64| {
-        for (c, (_, (a0, a1), (b0, b1))) in corners.iter().enumerate() {
+        for (c, (_, (a0, a1), (b0, b1))) in places.iter().enumerate() {
             if u >= *a0 && u <= *a1 && v >= *b0 && v <= *b1 {
                 counts[c] += 1;
             }
@@ -123,12 +129,49 @@ pub(super) fn legend_corner(
         }
     }
     let mut best = 0;
-    for c in 1..corners.len() {
+    for c in 1..places.len() {
         if counts[c] < counts[best] {
             best = c;
         }
     }
-    corners[best].0.clone()
+    places[best].0.clone()
+}
+
+#[cfg(test)]
+mod legend_tests {
+    use super::{Prepared, legend_position};
+    use plotters::prelude::SeriesLabelPosition;
+
+    fn at(series: &[Vec<(f64, f64)>], legend: (f64, f64)) -> SeriesLabelPosition {
+        let prepared: Vec<Prepared<'_>> = series
+            .iter()
+            .map(|p| Prepared {
+                label: "s",
+                pieces: vec![p.clone()],
+            })
+            .collect();
+        legend_position(&prepared, (0.0, 1.0), (0.0, 1.0), legend)
+    }
+
+    #[test]
+    fn the_legend_goes_where_no_curve_is() {
+        let legend = (0.3, 0.2);
+        // Nothing in the upper right: the first choice.
+        let low = vec![(0.0, 0.0), (1.0, 0.1)];
+        assert!(matches!(
+            at(&[low], legend),
+            SeriesLabelPosition::UpperRight
+        ));
+        // Fig. 9b's shape: a curve rising steeply from the lower left, then flat along the
+        // top, and another flat along the bottom: every corner is covered, the middle of
+        // the right edge is free.
+        let rise_then_top = vec![(0.0, 0.0), (0.05, 0.95), (1.0, 0.95)];
+        let bottom = vec![(0.0, 0.0), (1.0, 0.05)];
+        assert!(matches!(
+            at(&[rise_then_top, bottom], legend),
+            SeriesLabelPosition::MiddleRight
+        ));
+    }
 }
 
 impl Scene for TimeSeriesScene<'_> {
@@ -267,7 +310,7 @@ impl Scene for TimeSeriesScene<'_> {
         if !labels.is_empty() {
             let legend_w = f64::from(widest_text(&area, &labels, LEGEND_SIZE)? + 30 + 20 + 10);
             let legend_h = labels.len() as f64 * LEGEND_SIZE * 1.35 + 30.0;
-            let corner = legend_corner(
+            let corner = legend_position(
                 &prepared,
                 x_range,
                 y_range,
