@@ -167,10 +167,12 @@ impl Sums {
             cur = next;
         }
         let mut suffix = beyond;
+        // What decay_bound needs of t, and of n, computed once (the same bits).
+        let (ln_t, table) = (t.ln(), &*DECAY_TABLE);
         for d in (0..=30).rev() {
             suffix += c[d];
             let s = if w * suffix > 1e-3 * target {
-                suffix.min(decay_bound(d as u32, t, dist))
+                suffix.min(decay_bound_with(&table[d], t, ln_t, dist))
             } else {
                 suffix
             };
@@ -196,12 +198,47 @@ const INVERSES: [f64; SERIES + 1] = {
 /// `R = √n`: `|a_n| ≤ e^{D²/4} (e/n)^{n/2}`. The terms' ratio is at most `t √(e/(n+1))`,
 /// so for `d ≥ D²/4` and a ratio ≤ 1/2 the tail is at most twice its first term;
 /// otherwise `∞` (the series bound applies).
+#[cfg(test)]
 fn decay_bound(d: u32, t: f64, dist: f64) -> f64 {
     let n = f64::from(d.max(1));
     if n < 0.25 * dist * dist || t * (std::f64::consts::E / (n + 1.0)).sqrt() > 0.5 {
         return f64::INFINITY;
     }
     2.0 * (0.25 * dist * dist + 0.5 * n * (1.0 - n.ln()) + n * t.ln()).exp()
+}
+
+/// Per degree `d ≤ 30`, what [`decay_bound`] computes of `n = max(d, 1)` alone.
+struct DecayRow {
+    n: f64,
+    /// `√(e/(n + 1))`.
+    ratio: f64,
+    /// `½ n (1 − ln n)`.
+    half_n_log: f64,
+}
+
+/// [`DecayRow`]s for `d = 0..=30`: the bound is evaluated for up to 31 degrees per wide
+/// term and cell, where a logarithm and a square root per degree were most of the rule's
+/// choice (`perf record` of `ladybug run adaptive-ladybug`).
+static DECAY_TABLE: std::sync::LazyLock<[DecayRow; 31]> = std::sync::LazyLock::new(|| {
+    std::array::from_fn(|d| {
+        let n = f64::from((d as u32).max(1));
+        DecayRow {
+            n,
+            ratio: (std::f64::consts::E / (n + 1.0)).sqrt(),
+            half_n_log: 0.5 * n * (1.0 - n.ln()),
+        }
+    })
+});
+
+/// [`decay_bound`] from its table row and `ln t`: the same operations in the same order,
+/// so the same bits (checked by `decay_bound_from_the_table_is_the_same`).
+#[inline]
+fn decay_bound_with(row: &DecayRow, t: f64, ln_t: f64, dist: f64) -> f64 {
+    let n = row.n;
+    if n < 0.25 * dist * dist || t * row.ratio > 0.5 {
+        return f64::INFINITY;
+    }
+    2.0 * (0.25 * dist * dist + row.half_n_log + n * ln_t).exp()
 }
 
 /// The rule for `cell` (vertices `v`) and a density with `scale`, or `None` when no
@@ -480,5 +517,24 @@ fn split<I: Integrand>(
     let (ab, bc, ca) = (mid(a, b), mid(b, c), mid(c, a));
     for tri in [[a, ab, ca], [ab, b, bc], [ca, bc, c], [ab, bc, ca]] {
         split(f, t, tri, levels - 1, bounds, out);
+    }
+}
+
+#[cfg(test)]
+mod decay_tests {
+    use super::{DECAY_TABLE, decay_bound, decay_bound_with};
+
+    #[test]
+    fn decay_bound_from_the_table_is_the_same() {
+        // Bit for bit over degrees, widths and distances on both sides of each early exit.
+        for d in 0..=30u32 {
+            for &t in &[1e-3, 0.05, 0.21, 0.3, 0.5, 0.9, 1.7, 3.0, 5.9] {
+                for &dist in &[0.0, 0.3, 1.0, 2.5, 4.0, 7.5, 11.0] {
+                    let a = decay_bound(d, t, dist);
+                    let b = decay_bound_with(&DECAY_TABLE[d as usize], t, t.ln(), dist);
+                    assert_eq!(a.to_bits(), b.to_bits(), "d {d}, t {t}, dist {dist}");
+                }
+            }
+        }
     }
 }
