@@ -106,6 +106,10 @@ pub fn cells_json(input: &str, text: &str, tolerance: f64) -> Result<String, Cli
             value: e.to_string(),
             requirement: "strictly positive on the region",
         })?;
+    limits::check_points("region", &inp.region).map_err(bad_density)?;
+    limits::check_points("positions", &inp.positions).map_err(bad_density)?;
+    limits::check_density_magnitudes(&inp.density).map_err(bad_density)?;
+    limits::check_density_floor(&density, &region).map_err(bad_density)?;
     let rule = Rule::auto(tolerance).map_err(|_| CliError::Invalid {
         name: "--tolerance".into(),
         value: tolerance.to_string(),

@@ -32,6 +32,8 @@ struct Scratch {
 
 thread_local! {
     static SCRATCH: RefCell<Scratch> = RefCell::new(Scratch::default());
+    /// The projected state of an explicit stage that left the feasible set (reused).
+    static PROJECTED: RefCell<Vec<f64>> = const { RefCell::new(Vec::new()) };
 }
 
 /// Call `f` with the neighbours as [`Neighbour`] views into the state `x`. A fixed-size
@@ -127,7 +129,47 @@ impl<S: SensoryFunction> AdaptiveSystem<S> {
     /// error is chosen by robot index, so results do not depend on the thread count.
     /// `compact`: `dx` holds [`compact_len`] numbers per robot (`[u | w K_i | K_i | φ_i]`,
     /// see [`robot_terms`]) instead of a full rate block.
+    ///
+    /// The rates are those of the projected state: as a position outside Q is replaced by
+    /// its closest point of Q ([`positions_in_region`]), every `â_i(j) < a_min` is replaced
+    /// by `a_min` (the discrete projection of eq. 13). Steps start from projected states
+    /// (the clamp of [`Dynamics::after_step`]), so only an explicit integrator's inner
+    /// stages (RK4's) can be outside: there a stage with `â_i(j) < 0` would make the
+    /// estimate `φ̂_i = K(q)ᵀ â_i` negative and its cell mass `M̂_i` (eq. 14) meaningless
+    /// (found by the front-door fuzz suite: an RK4 stage at dt = 1 gave `M̂ = −81.5`).
     pub(super) fn evaluate(
+        &mut self,
+        t: f64,
+        x: &[f64],
+        dx: &mut [f64],
+        compact: bool,
+    ) -> Result<(), ControlError> {
+        let m = self.basis.len();
+        let b = block_len(m);
+        let a_min = self.gains.a_min();
+        let below = |blk: &[f64]| blk[2..2 + m].iter().any(|&a| a < a_min);
+        if !x.chunks_exact(b).any(below) {
+            return self.evaluate_projected(t, x, dx, compact);
+        }
+        PROJECTED.with(|cell| {
+            let mut y = cell.take();
+            y.clear();
+            y.extend_from_slice(x);
+            for blk in y.chunks_exact_mut(b) {
+                for a in &mut blk[2..2 + m] {
+                    if *a < a_min {
+                        *a = a_min;
+                    }
+                }
+            }
+            let result = self.evaluate_projected(t, &y, dx, compact);
+            cell.replace(y);
+            result
+        })
+    }
+
+    /// [`AdaptiveSystem::evaluate`] at a state whose every `â_i(j) >= a_min`.
+    fn evaluate_projected(
         &mut self,
         t: f64,
         x: &[f64],

@@ -266,6 +266,8 @@ impl Scenario {
             }
             Some(a) => Some(self.adaptation_part(a, &density)?),
         };
+        crate::limits::check_magnitudes(self)?;
+        crate::limits::check_density_floor(&density, &region)?;
         Ok(Prepared {
             scenario: self.clone(),
             region,
