@@ -19,7 +19,7 @@ mod scenario;
 pub use builtins::{BUILTIN_NAMES, INITIAL_SEED, builtin};
 pub use explore::{EXPLORE_GRID, Explored};
 pub use output::{PE_THRESHOLD, Record, RunOutput};
-pub use run::run;
+pub use run::{Measurement, Session, run, step_count};
 pub use scenario::{
     AdaptationSpec, ControllerSpec, DataWeightSpec, Density, DensitySpec, GainSpec, GaussianSpec,
     IntegratorKind, IntegratorSpec, Overrides, Prepared, PreparedAdaptation, QuadratureSpec,
