@@ -156,25 +156,28 @@ impl Simulation {
     /// The robots' positions p_i now, (n, 2).
     #[getter]
     fn positions<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let p: Vec<[f64; 2]> = self
-            .lock()?
-            .positions()
-            .iter()
-            .map(|p| [p.x, p.y])
-            .collect();
+        // Locked with the GIL released: a step in another thread holds the lock.
+        let p: Vec<[f64; 2]> = guarded(py, || {
+            Ok(self
+                .lock()?
+                .positions()
+                .iter()
+                .map(|p| [p.x, p.y])
+                .collect())
+        })?;
         points_out(py, p.into_iter())
     }
 
     /// The simulated time t.
     #[getter]
-    fn time(&self) -> PyResult<f64> {
-        Ok(self.lock()?.time())
+    fn time(&self, py: Python<'_>) -> PyResult<f64> {
+        guarded(py, || Ok(self.lock()?.time()))
     }
 
     /// Steps taken.
     #[getter]
-    fn steps(&self) -> PyResult<usize> {
-        Ok(self.lock()?.steps())
+    fn steps(&self, py: Python<'_>) -> PyResult<usize> {
+        guarded(py, || Ok(self.lock()?.steps()))
     }
 
     /// The scenario's name.
@@ -342,12 +345,11 @@ impl Simulation {
         Ok(d)
     }
 
-    fn __repr__(&self) -> PyResult<String> {
+    fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
+        let t = guarded(py, || Ok(self.lock()?.time()))?;
         Ok(format!(
-            "Simulation({:?}, robots={}, t={})",
-            self.name,
-            self.robots,
-            self.lock()?.time()
+            "Simulation({:?}, robots={}, t={t})",
+            self.name, self.robots
         ))
     }
 }
