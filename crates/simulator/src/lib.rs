@@ -15,16 +15,18 @@ mod explore;
 mod output;
 mod run;
 mod scenario;
+mod session;
 
 pub use builtins::{BUILTIN_NAMES, INITIAL_SEED, builtin};
 pub use explore::{EXPLORE_GRID, Explored};
 pub use output::{PE_THRESHOLD, Record, RunOutput};
-pub use run::{Measurement, Session, run, step_count};
+pub use run::run;
 pub use scenario::{
     AdaptationSpec, ControllerSpec, DataWeightSpec, Density, DensitySpec, GainSpec, GaussianSpec,
     IntegratorKind, IntegratorSpec, Overrides, Prepared, PreparedAdaptation, QuadratureSpec,
     RobotsSpec, Scenario,
 };
+pub use session::{Measurement, Session, step_count};
 
 use thiserror::Error;
 
