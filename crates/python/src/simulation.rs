@@ -1,6 +1,7 @@
 //! `Simulation`: a scenario (built-in or a TOML file in the CLI's format) stepped from
-//! Python through the simulator's `Session`, the loop `ladybug run` drives: the same
-//! scenario, seed and overrides give the same bits as `ladybug run`.
+//! Python through the simulator's `Session` (the simulation `ladybug run` builds, stepped
+//! and recorded as its loop does): the same scenario, seed and overrides give the same
+//! bits as `ladybug run`.
 
 use crate::arrays::{points_out, vector_out};
 use crate::{error, guarded};
