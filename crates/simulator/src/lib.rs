@@ -16,6 +16,7 @@ pub mod limits;
 mod output;
 mod run;
 mod scenario;
+mod session;
 
 pub use builtins::{BUILTIN_NAMES, INITIAL_SEED, builtin};
 pub use explore::{EXPLORE_GRID, Explored};
@@ -26,6 +27,7 @@ pub use scenario::{
     IntegratorKind, IntegratorSpec, Overrides, Prepared, PreparedAdaptation, QuadratureSpec,
     RobotsSpec, Scenario,
 };
+pub use session::{Measurement, Session, step_count};
 
 use thiserror::Error;
 

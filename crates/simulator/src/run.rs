@@ -10,7 +10,7 @@ use ladybug_geometry::{Point, VoronoiPartition};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-fn to_xy(p: &[Point]) -> Vec<[f64; 2]> {
+pub(crate) fn to_xy(p: &[Point]) -> Vec<[f64; 2]> {
     p.iter().map(|p| [p.x, p.y]).collect()
 }
 
@@ -37,14 +37,18 @@ fn gaussian_centres(d: &Density) -> Vec<[f64; 2]> {
     }
 }
 
-/// What the recording loop needs from either kind of simulation.
-trait Runner {
+/// What the recording loop needs from either kind of simulation (also `Session`'s).
+pub(crate) trait Runner: Send {
     fn step(&mut self) -> Result<(), ladybug_control::ControlError>;
     fn time(&self) -> f64;
     /// The current positions into `out` (reused: no allocation once warm).
     fn positions_into(&self, out: &mut Vec<Point>);
     /// The metrics at the current state (the explored fraction is filled in by the loop).
     fn metrics(&mut self) -> Result<Record, ladybug_control::ControlError>;
+    /// `mineig(Λ_i)` per robot (eq. 34), learned-density runs only.
+    fn pe_eigenvalues(&mut self) -> Result<Option<Vec<f64>>, ladybug_control::ControlError> {
+        Ok(None)
+    }
 }
 
 impl Runner for NonAdaptiveSimulation<Density> {
@@ -100,10 +104,13 @@ impl Runner for AdaptiveSimulation<BasisDensity> {
             min_explored_fraction: 0.0,
         })
     }
+    fn pe_eigenvalues(&mut self) -> Result<Option<Vec<f64>>, ladybug_control::ControlError> {
+        Ok(Some(AdaptiveSimulation::metrics(self)?.pe_eigenvalues))
+    }
 }
 
 /// A record, checked: no NaN or infinity ever reaches an output.
-fn checked(r: Record) -> Result<Record, SimError> {
+pub(crate) fn checked(r: Record) -> Result<Record, SimError> {
     let vals = [
         Some(r.cost),
         r.lyapunov,
