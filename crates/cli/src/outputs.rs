@@ -98,10 +98,10 @@ impl TrajectoryWriter {
     }
 
     fn keep(&mut self, f: impl FnOnce(&mut BufWriter<NamedTempFile>) -> std::io::Result<()>) {
-        if self.error.is_none() {
-            if let Err(e) = f(&mut self.file) {
-                self.error = Some(e);
-            }
+        if self.error.is_none()
+            && let Err(e) = f(&mut self.file)
+        {
+            self.error = Some(e);
         }
     }
 

@@ -154,10 +154,10 @@ fn check_common(
     if !(0.0..1.0).contains(&drop) {
         return Err(invalid("--drop", drop, "a probability in [0, 1)"));
     }
-    if let Some(r) = range {
-        if !(r.is_finite() && r > 0.0) {
-            return Err(invalid("--range", r, "positive and finite"));
-        }
+    if let Some(r) = range
+        && !(r.is_finite() && r > 0.0)
+    {
+        return Err(invalid("--range", r, "positive and finite"));
     }
     if period_ms == 0 {
         return Err(invalid("--period-ms", 0, "at least 1"));
@@ -245,13 +245,13 @@ mod with_transport {
     /// `ladybug robot`: one robot, its own share of the scenario, the rest over Zenoh.
     pub fn robot(a: RobotArgs) -> Result<(), CliError> {
         check_common(a.robots, a.drop, a.range, a.period_ms, a.lease_ms)?;
-        if let Some(parent) = a.supervised {
-            if !ladybug_runtime::die_with_parent(parent) {
-                return Err(CliError::Orphaned {
-                    robot: a.index,
-                    parent,
-                });
-            }
+        if let Some(parent) = a.supervised
+            && !ladybug_runtime::die_with_parent(parent)
+        {
+            return Err(CliError::Orphaned {
+                robot: a.index,
+                parent,
+            });
         }
         let stop = install_signal_flags().map_err(failure)?;
         let p = prepare(&a.scenario, a.robots, a.seed, a.duration)?;

@@ -131,10 +131,10 @@ pub fn effective_exploration_gain(
     if gain.f == 0.0 || region.on_boundary(position) {
         return 0.0;
     }
-    if let Some(dt) = dt {
-        if !region.contains(position + gain.apply(error) * dt) {
-            return 0.0;
-        }
+    if let Some(dt) = dt
+        && !region.contains(position + gain.apply(error) * dt)
+    {
+        return 0.0;
     }
     gain.f
 }

@@ -182,12 +182,12 @@ fn clip_general<L: Copy>(
     dst_labels.clear();
     let merge2 = merge * merge;
     let push = |x: Point, label: L, dst: &mut Vec<Point>, dst_labels: &mut Vec<L>| {
-        if let Some(&last) = dst.last() {
-            if (x - last).norm_squared() <= merge2 {
-                // The edge from `last` to `x` is degenerate: `last` now starts x's edge.
-                *dst_labels.last_mut().expect("labels parallel vertices") = label;
-                return;
-            }
+        if let Some(&last) = dst.last()
+            && (x - last).norm_squared() <= merge2
+        {
+            // The edge from `last` to `x` is degenerate: `last` now starts x's edge.
+            *dst_labels.last_mut().expect("labels parallel vertices") = label;
+            return;
         }
         dst.push(x);
         dst_labels.push(label);

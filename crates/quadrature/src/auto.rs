@@ -303,10 +303,10 @@ pub(crate) fn choose(v: &[Point], scale: &DensityScale<'_>, tolerance: f64) -> O
         }
         // A subdivided fan costs 4× per level: once a level works with degree ≤ 20, the
         // next cannot be cheaper (degree 20: 79 points per triangle, 4 × 25 for degree 10).
-        if let Some((_, c)) = best {
-            if c.degree <= 20 || c.levels < levels {
-                break;
-            }
+        if let Some((_, c)) = best
+            && (c.degree <= 20 || c.levels < levels)
+        {
+            break;
         }
     }
     best.map(|(_, c)| c)

@@ -173,15 +173,15 @@ pub fn dispatch<Op: WithSimd>(op: Op) -> Op::Output {
         // forced has been checked available, so this falls through only for the
         // baseline.
         let level = FORCED.load(Ordering::Relaxed);
-        if level == 0 || level == 3 {
-            if let Some(s) = pulp::x86::V4::try_new() {
-                return Simd::vectorize(s, op);
-            }
+        if (level == 0 || level == 3)
+            && let Some(s) = pulp::x86::V4::try_new()
+        {
+            return Simd::vectorize(s, op);
         }
-        if level == 0 || level == 2 {
-            if let Some(s) = pulp::x86::V3::try_new() {
-                return Simd::vectorize(s, op);
-            }
+        if (level == 0 || level == 2)
+            && let Some(s) = pulp::x86::V3::try_new()
+        {
+            return Simd::vectorize(s, op);
         }
     }
     op.with_simd(pulp::Scalar)

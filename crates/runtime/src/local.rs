@@ -63,10 +63,11 @@ pub fn run_local(
     while nodes.iter().any(|n| !n.finished()) {
         for msg in outbox.drain(..) {
             for (i, node) in nodes.iter_mut().enumerate() {
-                if i != msg.robot && shims[i].arrive(msg.clone(), t0) {
-                    if let Some(m) = shims[i].due(t0) {
-                        node.receive(m);
-                    }
+                if i != msg.robot
+                    && shims[i].arrive(msg.clone(), t0)
+                    && let Some(m) = shims[i].due(t0)
+                {
+                    node.receive(m);
                 }
             }
         }
@@ -97,12 +98,11 @@ pub fn run_local(
         }
         // Re-queries: the answer passes through the asker's shim too.
         for (i, (j, round)) in requeries {
-            if let Some(s) = nodes[j].own_state(round).cloned() {
-                if shims[i].arrive(s, t0) {
-                    if let Some(m) = shims[i].due(t0) {
-                        nodes[i].receive(m);
-                    }
-                }
+            if let Some(s) = nodes[j].own_state(round).cloned()
+                && shims[i].arrive(s, t0)
+                && let Some(m) = shims[i].due(t0)
+            {
+                nodes[i].receive(m);
             }
         }
     }

@@ -501,10 +501,10 @@ pub fn run_swarm(
                 opts.startup
             )));
         }
-        if let Ok(Event::Alive(i, a)) = rx.recv_timeout(Duration::from_millis(20)) {
-            if i < n {
-                alive[i] = a;
-            }
+        if let Ok(Event::Alive(i, a)) = rx.recv_timeout(Duration::from_millis(20))
+            && i < n
+        {
+            alive[i] = a;
         }
     }
     // 2. The start signal, repeated until every robot has reported (a robot whose

@@ -243,7 +243,8 @@ impl RobotNode {
                 None => return Err(fail(self.round, e.into())),
             },
         };
-        let record = self.round % self.know.record_every == 0 || self.round == self.know.horizon;
+        let record =
+            self.round.is_multiple_of(self.know.record_every) || self.round == self.know.horizon;
         let (certified, area, error_norm, next) = match outcome {
             Some((area, s)) => (true, area, s.error_norm, Some(s)),
             None => (false, 0.0, 0.0, None),

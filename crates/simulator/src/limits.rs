@@ -216,19 +216,19 @@ pub fn check_density(d: &DensitySpec) -> Result<(), ScenarioError> {
             parameters,
             ..
         } => {
-            if let Some([nx, ny]) = grid {
-                if nx.checked_mul(*ny).is_none_or(|m| m > MAX_DENSITY_TERMS) {
-                    return Err(ScenarioError::Invalid {
-                        field: "density.grid".into(),
-                        value: format!("[{nx}, {ny}]"),
-                        requirement: "at most 1000 Gaussians (nx ny <= 1000)",
-                    });
-                }
+            if let Some([nx, ny]) = grid
+                && nx.checked_mul(*ny).is_none_or(|m| m > MAX_DENSITY_TERMS)
+            {
+                return Err(ScenarioError::Invalid {
+                    field: "density.grid".into(),
+                    value: format!("[{nx}, {ny}]"),
+                    requirement: "at most 1000 Gaussians (nx ny <= 1000)",
+                });
             }
-            if let Some(c) = centres {
-                if c.len() > MAX_DENSITY_TERMS {
-                    return Err(too_many("density.centres", c.len(), TERMS));
-                }
+            if let Some(c) = centres
+                && c.len() > MAX_DENSITY_TERMS
+            {
+                return Err(too_many("density.centres", c.len(), TERMS));
             }
             if parameters.len() > MAX_DENSITY_TERMS + 1 {
                 return Err(too_many(
@@ -254,16 +254,15 @@ pub fn check_scenario(s: &Scenario) -> Result<(), ScenarioError> {
         check_robots("robots.count", n)?;
     }
     check_density(&s.density)?;
-    if let Some(a) = &s.adaptation {
-        if let GainSpec::Diagonal(g) = &a.gain {
-            if g.len() > MAX_DENSITY_TERMS + 1 {
-                return Err(too_many(
-                    "adaptation.gain",
-                    g.len(),
-                    "one entry per basis function (at most 1001)",
-                ));
-            }
-        }
+    if let Some(a) = &s.adaptation
+        && let GainSpec::Diagonal(g) = &a.gain
+        && g.len() > MAX_DENSITY_TERMS + 1
+    {
+        return Err(too_many(
+            "adaptation.gain",
+            g.len(),
+            "one entry per basis function (at most 1001)",
+        ));
     }
     Ok(())
 }

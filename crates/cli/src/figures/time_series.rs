@@ -137,43 +137,6 @@ pub(super) fn legend_position(
     places[best].0.clone()
 }
 
-#[cfg(test)]
-mod legend_tests {
-    use super::{Prepared, legend_position};
-    use plotters::prelude::SeriesLabelPosition;
-
-    fn at(series: &[Vec<(f64, f64)>], legend: (f64, f64)) -> SeriesLabelPosition {
-        let prepared: Vec<Prepared<'_>> = series
-            .iter()
-            .map(|p| Prepared {
-                label: "s",
-                pieces: vec![p.clone()],
-            })
-            .collect();
-        legend_position(&prepared, (0.0, 1.0), (0.0, 1.0), legend)
-    }
-
-    #[test]
-    fn the_legend_goes_where_no_curve_is() {
-        let legend = (0.3, 0.2);
-        // Nothing in the upper right: the first choice.
-        let low = vec![(0.0, 0.0), (1.0, 0.1)];
-        assert!(matches!(
-            at(&[low], legend),
-            SeriesLabelPosition::UpperRight
-        ));
-        // Fig. 9b's shape: a curve rising steeply from the lower left, then flat along the
-        // top, and another flat along the bottom: every corner is covered, the middle of
-        // the right edge is free.
-        let rise_then_top = vec![(0.0, 0.0), (0.05, 0.95), (1.0, 0.95)];
-        let bottom = vec![(0.0, 0.0), (1.0, 0.05)];
-        assert!(matches!(
-            at(&[rise_then_top, bottom], legend),
-            SeriesLabelPosition::MiddleRight
-        ));
-    }
-}
-
 impl Scene for TimeSeriesScene<'_> {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), FigureError> {
         root.fill(&WHITE).map_err(draw_error)?;
@@ -356,5 +319,42 @@ impl Scene for TimeSeriesScene<'_> {
                 .map_err(draw_error)?;
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod legend_tests {
+    use super::{Prepared, legend_position};
+    use plotters::prelude::SeriesLabelPosition;
+
+    fn at(series: &[Vec<(f64, f64)>], legend: (f64, f64)) -> SeriesLabelPosition {
+        let prepared: Vec<Prepared<'_>> = series
+            .iter()
+            .map(|p| Prepared {
+                label: "s",
+                pieces: vec![p.clone()],
+            })
+            .collect();
+        legend_position(&prepared, (0.0, 1.0), (0.0, 1.0), legend)
+    }
+
+    #[test]
+    fn the_legend_goes_where_no_curve_is() {
+        let legend = (0.3, 0.2);
+        // Nothing in the upper right: the first choice.
+        let low = vec![(0.0, 0.0), (1.0, 0.1)];
+        assert!(matches!(
+            at(&[low], legend),
+            SeriesLabelPosition::UpperRight
+        ));
+        // Fig. 9b's shape: a curve rising steeply from the lower left, then flat along the
+        // top, and another flat along the bottom: every corner is covered, the middle of
+        // the right edge is free.
+        let rise_then_top = vec![(0.0, 0.0), (0.05, 0.95), (1.0, 0.95)];
+        let bottom = vec![(0.0, 0.0), (1.0, 0.05)];
+        assert!(matches!(
+            at(&[rise_then_top, bottom], legend),
+            SeriesLabelPosition::MiddleRight
+        ));
     }
 }

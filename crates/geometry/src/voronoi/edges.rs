@@ -33,10 +33,10 @@ pub(super) fn neighbors_of(
             let len2 = (b - vertices[k]).norm_squared();
             if len2 > tol2 {
                 out.push(j);
-                if len2 <= 4.0 * tol2 {
-                    if let Some((i, list)) = short.as_mut() {
-                        list.push((*i, j));
-                    }
+                if len2 <= 4.0 * tol2
+                    && let Some((i, list)) = short.as_mut()
+                {
+                    list.push((*i, j));
                 }
             }
         }
