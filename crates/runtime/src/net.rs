@@ -285,21 +285,29 @@ pub fn run_robot(
                         continue;
                     }
                     Attempt::Wait { needed } => {
-                        let (since, pause) = waiting.take().map_or((now, retry), |w| (w.0, w.2));
+                        let (since, pause) = match waiting.take() {
+                            // Progress (fewer states missing): the short pause again, so
+                            // that loss alone (every state arriving, some late) does not
+                            // climb the back-off meant for a round that gets nothing.
+                            Some(w) if needed.len() < w.1.len() => (w.0, retry),
+                            Some(w) => (w.0, w.2),
+                            None => (now, retry),
+                        };
                         waiting = Some((since, needed, pause));
                     }
                     Attempt::Finished => {}
                 }
             }
-            // Re-query what is still missing, backing off (20 ms, 40 ms, ... up to 1 s) so
-            // that a slow round on a loaded machine does not become a storm of queries.
+            // Re-query what is still missing, backing off while nothing arrives (20 ms,
+            // 40 ms, ... up to MAX_REQUERY_PAUSE) so that a slow round on a loaded machine
+            // does not become a storm of queries.
             if let Some((since, needed, pause)) = &mut waiting {
                 if now.duration_since(*since) >= *pause {
                     for &(j, r) in needed.iter() {
                         robot.query(j, r)?;
                     }
                     *since = now;
-                    *pause = (*pause * 2).min(Duration::from_secs(1));
+                    *pause = (*pause * 2).min(MAX_REQUERY_PAUSE);
                 }
                 next_wake = next_wake.min(*since + *pause);
             }
@@ -319,6 +327,12 @@ pub fn run_robot(
     let _ = session.close().wait();
     Ok(())
 }
+
+/// The longest pause between re-queries of a waiting lock-step round. With 1 s, 8 robots
+/// under 30% loss needed 42 s for 50 rounds (round p50 509 ms, the processes idle): a
+/// lost reply cost up to a second. 250 ms keeps a slow neighbour's round from being
+/// queried more than four times a second.
+const MAX_REQUERY_PAUSE: Duration = Duration::from_millis(250);
 
 /// Since when a lock-step round waits, the states it needs, and the re-query pause.
 type Waiting = (Instant, Vec<(usize, u64)>, Duration);
