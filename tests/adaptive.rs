@@ -3,10 +3,12 @@
 //! consensus, and parameter convergence under persistent excitation (Corollary 1).
 
 use ladybug_adaptation::{
-    AdaptationGains, AdaptiveIntegrator, AdaptiveSimulation, DataWeight, block_len, packed_index,
-    packed_len,
+    AdaptationGains, AdaptiveBuilder, AdaptiveIntegrator, AdaptiveSimulation, DataWeight,
+    block_len, packed_index, packed_len,
 };
-use ladybug_control::{BasisDensity, BasisNetwork, ControlError, Integrator, LadybugLaw};
+use ladybug_control::{
+    BasisDensity, BasisNetwork, ConstantTerm, ControlError, Integrator, StepBound,
+};
 use ladybug_geometry::{ConvexPolygon, Point};
 use ladybug_quadrature::Rule;
 use ladybug_testkit::strategies::{config, seeded_points};
@@ -15,40 +17,35 @@ use proptest::prelude::*;
 
 /// A small matching network on the unit square: constant + 2×2 Gaussians (m = 5).
 fn small_network() -> BasisNetwork {
-    BasisNetwork::grid(&ConvexPolygon::unit_square(), 2, 2, 0.3, true).unwrap()
+    BasisNetwork::grid(
+        &ConvexPolygon::unit_square(),
+        2,
+        2,
+        0.3,
+        ConstantTerm::Included,
+    )
+    .unwrap()
 }
 
 fn starts(n: usize, seed: u64) -> Vec<Point> {
     seeded_points(&ConvexPolygon::unit_square(), n, seed)
 }
 
-#[allow(clippy::too_many_arguments)]
+/// The run every test here starts from: `n` robots at seeded points of the unit square,
+/// the truth `K(q)ᵀ a` on [`small_network`] (the robots learn with a copy of it), `gains`,
+/// the ladybug law with k = 1 and `f`, signs from `seed`. The caller names the stepping.
 fn sim(
     n: usize,
     seed: u64,
     a: &[f64],
     gains: AdaptationGains,
     f: f64,
-    method: AdaptiveIntegrator,
-    dt: f64,
-    rule: Rule,
-) -> Result<AdaptiveSimulation<BasisDensity>, ControlError> {
-    let k = small_network();
-    let truth = k.with_parameters(a.to_vec(), gains.a_min())?;
-    let law = LadybugLaw::ladybug(1.0, f, n, seed)?;
-    AdaptiveSimulation::new(
-        ConvexPolygon::unit_square(),
-        &starts(n, seed),
-        truth,
-        a.to_vec(),
-        k,
-        gains,
-        law,
-        rule,
-        method,
-        dt,
-        false,
-    )
+) -> Result<AdaptiveBuilder<BasisDensity>, ControlError> {
+    let truth = small_network().with_parameters(a.to_vec(), gains.a_min())?;
+    Ok(AdaptiveSimulation::builder(&starts(n, seed))
+        .truth(truth)
+        .gains(gains)
+        .ladybug(f, seed))
 }
 
 fn lambda_mat(s: &AdaptiveSimulation<BasisDensity>, i: usize, m: usize) -> DMatrix<f64> {
@@ -73,12 +70,9 @@ proptest! {
     ) {
         let gains = AdaptationGains::new(gamma, g, 0.1, DataWeight::SpeedSquared, 0.0).unwrap();
         let method = if semi { AdaptiveIntegrator::SemiImplicitEuler } else { AdaptiveIntegrator::Explicit(Integrator::Euler) };
-        let k = small_network();
-        let truth = k.with_parameters(a.clone(), 0.1).unwrap();
-        let law = LadybugLaw::ladybug(1.0, 5.0, 4, seed).unwrap();
         // Explicit steps are allowed to be unstable here: the projection must hold anyway.
-        let mut s = AdaptiveSimulation::new(ConvexPolygon::unit_square(), &starts(4, seed), truth, a, k, gains, law,
-            Rule::default(), method, dt, !semi).unwrap();
+        let bound = if semi { StepBound::Checked } else { StepBound::Unchecked };
+        let mut s = sim(4, seed, &a, gains, 5.0).unwrap().integrator(method).dt(dt).step_bound(bound).build().unwrap();
         let m = 5;
         let b = block_len(m);
         let mut x = s.state().to_vec();
@@ -104,7 +98,7 @@ proptest! {
     #[test]
     fn data_integrals_are_consistent(a in params(), seed in any::<u64>(), which in 0usize..3) {
         let method = [AdaptiveIntegrator::SemiImplicitEuler, AdaptiveIntegrator::Explicit(Integrator::Euler), AdaptiveIntegrator::Explicit(Integrator::Rk4)][which];
-        let mut s = sim(5, seed, &a, AdaptationGains::new(5.0, vec![1.0; 5], 0.1, DataWeight::SpeedSquared, 0.0).unwrap(), 5.0, method, 0.005, Rule::default()).unwrap();
+        let mut s = sim(5, seed, &a, AdaptationGains::new(5.0, vec![1.0; 5], 0.1, DataWeight::SpeedSquared, 0.0).unwrap(), 5.0).unwrap().integrator(method).dt(0.005).build().unwrap();
         let m = 5;
         let mut prev: Vec<DMatrix<f64>> = (0..5).map(|i| lambda_mat(&s, i, m)).collect();
         for _ in 0..40 {
@@ -136,7 +130,7 @@ proptest! {
     fn lyapunov_decreases_and_robots_stay_in_q(a in params(), seed in any::<u64>(), f in prop_oneof![Just(0.0), 1.0f64..20.0]) {
         let gains = AdaptationGains::new(5.0, vec![1.0; 5], 0.1, DataWeight::SpeedSquared, 0.0).unwrap();
         let dt = 0.05 * Integrator::Euler.max_stable_step(1.0, f).min(1.0);
-        let mut s = sim(5, seed, &a, gains, f, AdaptiveIntegrator::SemiImplicitEuler, dt, Rule::Triangle { degree: 20 }).unwrap();
+        let mut s = sim(5, seed, &a, gains, f).unwrap().integrator(AdaptiveIntegrator::SemiImplicitEuler).dt(dt).rule(Rule::Triangle { degree: 20 }).build().unwrap();
         let q = ConvexPolygon::unit_square();
         let mut v_prev = s.metrics().unwrap().lyapunov;
         for step in 0..60 {
@@ -164,17 +158,12 @@ fn consensus_sums_to_zero() {
     let a = vec![0.5, 3.0, 0.2, 0.2, 3.0];
     let gains =
         AdaptationGains::new(5.0, vec![1.0; 5], 0.1, DataWeight::SpeedSquared, 2.0).unwrap();
-    let mut s = sim(
-        12,
-        5,
-        &a,
-        gains,
-        5.0,
-        AdaptiveIntegrator::SemiImplicitEuler,
-        0.005,
-        Rule::default(),
-    )
-    .unwrap();
+    let mut s = sim(12, 5, &a, gains, 5.0)
+        .unwrap()
+        .integrator(AdaptiveIntegrator::SemiImplicitEuler)
+        .dt(0.005)
+        .build()
+        .unwrap();
     for _ in 0..30 {
         s.step().unwrap();
     }
@@ -208,17 +197,12 @@ fn update_is_decentralised() {
     let a = vec![0.5, 3.0, 0.2, 0.2, 3.0];
     let gains =
         AdaptationGains::new(5.0, vec![1.0; 5], 0.1, DataWeight::SpeedSquared, 1.0).unwrap();
-    let mut s = sim(
-        12,
-        9,
-        &a,
-        gains,
-        5.0,
-        AdaptiveIntegrator::SemiImplicitEuler,
-        0.005,
-        Rule::default(),
-    )
-    .unwrap();
+    let mut s = sim(12, 9, &a, gains, 5.0)
+        .unwrap()
+        .integrator(AdaptiveIntegrator::SemiImplicitEuler)
+        .dt(0.005)
+        .build()
+        .unwrap();
     for _ in 0..20 {
         s.step().unwrap();
     }
@@ -272,33 +256,23 @@ fn stiff_adaptation_term() {
         s.set_state(&x).unwrap();
     };
     // λ_max(Λ) >= 100, γ = 50: the explicit bound is <= 4e-4, dt = 0.01 is far above.
-    let mut explicit = sim(
-        4,
-        3,
-        &a,
-        gains(),
-        0.0,
-        AdaptiveIntegrator::Explicit(Integrator::Euler),
-        0.01,
-        Rule::default(),
-    )
-    .unwrap();
+    let mut explicit = sim(4, 3, &a, gains(), 0.0)
+        .unwrap()
+        .integrator(AdaptiveIntegrator::Explicit(Integrator::Euler))
+        .dt(0.01)
+        .build()
+        .unwrap();
     stiffen(&mut explicit);
     assert!(matches!(
         explicit.step(),
         Err(ControlError::AdaptationStiff { .. })
     ));
-    let mut semi = sim(
-        4,
-        3,
-        &a,
-        gains(),
-        0.0,
-        AdaptiveIntegrator::SemiImplicitEuler,
-        0.01,
-        Rule::default(),
-    )
-    .unwrap();
+    let mut semi = sim(4, 3, &a, gains(), 0.0)
+        .unwrap()
+        .integrator(AdaptiveIntegrator::SemiImplicitEuler)
+        .dt(0.01)
+        .build()
+        .unwrap();
     stiffen(&mut semi);
     for _ in 0..200 {
         semi.step().unwrap();
@@ -327,17 +301,12 @@ fn persistent_excitation_gives_parameter_convergence() {
     let gains =
         AdaptationGains::new(gamma, vec![1.0; 5], 0.1, DataWeight::SpeedSquared, 0.0).unwrap();
     // The ladybug law spirals every robot around its cell (f = 10): rich trajectories.
-    let mut s = sim(
-        4,
-        21,
-        &a,
-        gains,
-        10.0,
-        AdaptiveIntegrator::SemiImplicitEuler,
-        0.01,
-        Rule::default(),
-    )
-    .unwrap();
+    let mut s = sim(4, 21, &a, gains, 10.0)
+        .unwrap()
+        .integrator(AdaptiveIntegrator::SemiImplicitEuler)
+        .dt(0.01)
+        .build()
+        .unwrap();
     let initial = s.metrics().unwrap().mean_parameter_error;
     for _ in 0..2000 {
         s.step().unwrap();
@@ -377,7 +346,7 @@ proptest! {
         // The same high-degree rule for the robots' estimates and for the metric's H, so
         // that both sides are integrated to ~1e-12.
         let rule = Rule::Triangle { degree: 20 };
-        let mut s = sim(5, seed, &a, gains, f, AdaptiveIntegrator::SemiImplicitEuler, 0.005, rule).unwrap();
+        let mut s = sim(5, seed, &a, gains, f).unwrap().integrator(AdaptiveIntegrator::SemiImplicitEuler).dt(0.005).rule(rule).build().unwrap();
         for _ in 0..warm { s.step().unwrap(); }
         // Move every estimate well above a_min (I_proj = 0) but keep λ = Λ a.
         let mut x = s.state().to_vec();
@@ -429,17 +398,13 @@ fn semi_implicit_step_matches_the_vector_field() {
     let gains =
         AdaptationGains::new(1.0, vec![1.0; 5], 0.1, DataWeight::SpeedSquared, 0.0).unwrap();
     let rule = Rule::default();
-    let mut warm = sim(
-        6,
-        11,
-        &a,
-        gains.clone(),
-        5.0,
-        AdaptiveIntegrator::SemiImplicitEuler,
-        0.01,
-        rule,
-    )
-    .unwrap();
+    let mut warm = sim(6, 11, &a, gains.clone(), 5.0)
+        .unwrap()
+        .integrator(AdaptiveIntegrator::SemiImplicitEuler)
+        .dt(0.01)
+        .rule(rule)
+        .build()
+        .unwrap();
     for _ in 0..100 {
         warm.step().unwrap();
     }
@@ -450,17 +415,13 @@ fn semi_implicit_step_matches_the_vector_field() {
         }
     }
     let dt = 1e-6;
-    let mut s = sim(
-        6,
-        11,
-        &a,
-        gains,
-        5.0,
-        AdaptiveIntegrator::SemiImplicitEuler,
-        dt,
-        rule,
-    )
-    .unwrap();
+    let mut s = sim(6, 11, &a, gains, 5.0)
+        .unwrap()
+        .integrator(AdaptiveIntegrator::SemiImplicitEuler)
+        .dt(dt)
+        .rule(rule)
+        .build()
+        .unwrap();
     s.set_state(&x).unwrap();
     let rates = s.evaluate().unwrap().to_vec();
     s.step().unwrap();

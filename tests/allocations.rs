@@ -3,11 +3,9 @@
 //! window by installing a 1-thread pool, and after a warm-up so every buffer and
 //! thread-local scratch has reached its size.)
 
-use ladybug_adaptation::{AdaptationGains, AdaptiveIntegrator, AdaptiveSimulation};
-use ladybug_control::{
-    BasisNetwork, GaussianMixture, Integrator, LadybugLaw, NonAdaptiveSimulation,
-};
-use ladybug_geometry::{ConvexPolygon, Point};
+use ladybug_adaptation::AdaptiveSimulation;
+use ladybug_control::{Integrator, NonAdaptiveSimulation};
+use ladybug_geometry::Point;
 use ladybug_quadrature::Rule;
 use stats_alloc::{INSTRUMENTED_SYSTEM, Region, StatsAlloc};
 use std::alloc::System;
@@ -51,18 +49,13 @@ fn steps_allocate_nothing_in_steady_state() {
             (Integrator::Rk4, Rule::default()),
             (Integrator::Euler, auto),
         ] {
-            let law = LadybugLaw::ladybug(1.0, 10.0, n, 3).unwrap();
-            let mut sim = NonAdaptiveSimulation::new(
-                ConvexPolygon::unit_square(),
-                &starts(n),
-                GaussianMixture::paper(),
-                rule,
-                law,
-                integrator,
-                0.005,
-                false,
-            )
-            .unwrap();
+            let mut sim = NonAdaptiveSimulation::builder(&starts(n))
+                .ladybug(10.0, 3)
+                .rule(rule)
+                .integrator(integrator)
+                .dt(0.005)
+                .build()
+                .unwrap();
             for _ in 0..5 {
                 sim.step().unwrap();
             }
@@ -77,26 +70,13 @@ fn steps_allocate_nothing_in_steady_state() {
             );
         }
         for rule in [Rule::default(), auto] {
-            let basis = BasisNetwork::paper();
-            let mut a = vec![0.1; 10];
-            a[1] = 100.0;
-            a[9] = 100.0;
-            let law = LadybugLaw::ladybug(1.0, 10.0, n, 3).unwrap();
-            let truth = basis.with_parameters(a.clone(), 0.1).unwrap();
-            let mut sim = AdaptiveSimulation::new(
-                ConvexPolygon::unit_square(),
-                &starts(n),
-                truth,
-                a,
-                basis,
-                AdaptationGains::paper(10),
-                law,
-                rule,
-                AdaptiveIntegrator::SemiImplicitEuler,
-                0.005,
-                false,
-            )
-            .unwrap();
+            // The paper's truth and basis (eq. 35) and gains: the builder's defaults.
+            let mut sim = AdaptiveSimulation::builder(&starts(n))
+                .ladybug(10.0, 3)
+                .rule(rule)
+                .dt(0.005)
+                .build()
+                .unwrap();
             for _ in 0..5 {
                 sim.step().unwrap();
             }

@@ -4,8 +4,8 @@
 
 use ladybug_control::{
     BasisNetwork, ControlError, GainMatrix, Gaussian, GaussianMixture, Integrator, LadybugLaw,
-    NonAdaptiveSimulation, SensoryFunction, coverage_cost, exploration_gains, network_coverage,
-    perpendicular, values_chunk_per_point,
+    NonAdaptiveSimulation, SensoryFunction, StepBound, coverage_cost, exploration_gains,
+    network_coverage, perpendicular, values_chunk_per_point,
 };
 use ladybug_geometry::{ConvexPolygon, Point, Vector, VoronoiPartition};
 use ladybug_quadrature::{BATCH, DensityScale, PointBatch, Rule};
@@ -145,7 +145,7 @@ proptest! {
         // fraction of the O(dt) decrease (ratio ≈ dt (k² + f²) / (2k) ≤ 0.1 times the
         // Hessian's relative size).
         let dt = 0.1 * Integrator::Euler.max_stable_step(k, f).min(1.0 / k);
-        let Ok(mut sim) = NonAdaptiveSimulation::new(q.clone(), &g, phi, EXACT, law, integrator, dt, false) else {
+        let Ok(mut sim) = NonAdaptiveSimulation::builder(&g).region(q.clone()).density(phi).law(law).rule(EXACT).integrator(integrator).dt(dt).build() else {
             return Err(TestCaseError::reject("coincident"));
         };
         let mut prev = sim.snapshot().unwrap().cost;
@@ -174,7 +174,7 @@ proptest! {
         let law = LadybugLaw::ladybug(k, f, start.len(), seed).unwrap();
         let dt = 0.5 * Integrator::Euler.max_stable_step(k, f).min(1.0 / k);
         let phi = GaussianMixture::new(0.1, vec![Gaussian { mean: q.centroid(), sigma: 0.3, weight: 1.0 }]).unwrap();
-        let mut sim = NonAdaptiveSimulation::new(q.clone(), &start, phi, Rule::default(), law, Integrator::Euler, dt, false).unwrap();
+        let mut sim = NonAdaptiveSimulation::builder(&start).region(q.clone()).density(phi).law(law).dt(dt).build().unwrap();
         for step in 0..100 {
             sim.step().unwrap();
             for (i, p) in sim.positions().iter().enumerate() {
@@ -191,19 +191,14 @@ fn basic_law_converges() {
     let q = ConvexPolygon::unit_square();
     for (n, seed) in [(3, 11), (5, 12), (8, 13), (10, 14)] {
         let start = seeded_points(&q, n, seed);
-        let law = LadybugLaw::basic(1.0, n).unwrap();
         // dt k = 0.9: close to Lloyd's iteration, stable (bound 2/k) and invariant (≤ 1/k).
-        let mut sim = NonAdaptiveSimulation::new(
-            q.clone(),
-            &start,
-            GaussianMixture::paper(),
-            Rule::Triangle { degree: 20 },
-            law,
-            Integrator::Euler,
-            0.9,
-            false,
-        )
-        .unwrap();
+        let mut sim = NonAdaptiveSimulation::builder(&start)
+            .region(q.clone())
+            .basic()
+            .rule(Rule::Triangle { degree: 20 })
+            .dt(0.9)
+            .build()
+            .unwrap();
         let mut steps = 0;
         while sim.snapshot().unwrap().mean_error >= 1e-6 {
             sim.step().unwrap();
@@ -225,7 +220,7 @@ fn step_bounds() {
     assert!((Integrator::Rk4.max_stable_step(1.0, 0.0) - 2.785_293_563_405_282).abs() < 1e-9);
     // On the imaginary axis (k → 0) the RK4 limit is 2√2 / f.
     assert!((Integrator::Rk4.max_stable_step(1e-12, 1.0) - 2.0 * 2f64.sqrt()).abs() < 1e-6);
-    let e = Integrator::Euler.check_step(0.02, 1.0, 10.0, false);
+    let e = Integrator::Euler.check_step(0.02, 1.0, 10.0, StepBound::Checked);
     assert!(
         matches!(
             e,
@@ -236,19 +231,23 @@ fn step_bounds() {
         ),
         "{e:?}"
     );
-    assert!(Integrator::Euler.check_step(0.02, 1.0, 10.0, true).is_ok());
     assert!(
         Integrator::Euler
-            .check_step(0.019, 1.0, 10.0, false)
+            .check_step(0.02, 1.0, 10.0, StepBound::Unchecked)
+            .is_ok()
+    );
+    assert!(
+        Integrator::Euler
+            .check_step(0.019, 1.0, 10.0, StepBound::Checked)
             .is_ok()
     );
     // dt k <= 1 (invariance) is enforced too: k = 1, f = 0 allows dt < 2 for stability only.
     assert!(matches!(
-        Integrator::Euler.check_step(1.5, 1.0, 0.0, false),
+        Integrator::Euler.check_step(1.5, 1.0, 0.0, StepBound::Checked),
         Err(ControlError::StepTooLarge { .. })
     ));
     assert!(matches!(
-        Integrator::Rk4.check_step(-0.1, 1.0, 0.0, true),
+        Integrator::Rk4.check_step(-0.1, 1.0, 0.0, StepBound::Unchecked),
         Err(ControlError::InvalidParameter { .. })
     ));
 }
@@ -353,17 +352,12 @@ fn simulation_rejects_bad_input() {
     let q = ConvexPolygon::unit_square();
     let law = LadybugLaw::basic(1.0, 2).unwrap();
     let mk = |p: &[Point], law: LadybugLaw, dt: f64| {
-        NonAdaptiveSimulation::new(
-            q.clone(),
-            p,
-            GaussianMixture::paper(),
-            Rule::default(),
-            law,
-            Integrator::Euler,
-            dt,
-            false,
-        )
-        .map(|_| ())
+        NonAdaptiveSimulation::builder(&p)
+            .region(q.clone())
+            .law(law)
+            .dt(dt)
+            .build()
+            .map(|_| ())
     };
     let ok = [Point::new(0.2, 0.2), Point::new(0.8, 0.8)];
     assert!(mk(&ok, law.clone(), 0.1).is_ok());

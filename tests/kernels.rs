@@ -12,8 +12,8 @@ use ladybug_adaptation::{
     packed_len, robot_rates,
 };
 use ladybug_control::{
-    BasisNetwork, CUTOFF_SIGMAS, Gaussian, GaussianMixture, SensoryFunction, cell_coverage, exp,
-    exp_in_place,
+    BasisNetwork, CUTOFF_SIGMAS, ConstantTerm, Gaussian, GaussianMixture, SensoryFunction,
+    cell_coverage, exp, exp_in_place,
 };
 use ladybug_geometry::{ConvexPolygon, Point, PolygonView, VoronoiPartition};
 use ladybug_quadrature::exact::monomial_moment;
@@ -380,7 +380,7 @@ fn unit_square_densities() -> (GaussianMixture, Vec<(BasisNetwork, Vec<f64>)>) {
     let mut nets = vec![(BasisNetwork::paper(), paper_a())];
     // Constant + 3 × 3 at σ = 0.25 with uneven parameters (separable path), and four
     // scattered centres without a constant (direct path: no shared axis factor).
-    let g = BasisNetwork::grid(&q, 3, 3, 0.25, true).unwrap();
+    let g = BasisNetwork::grid(&q, 3, 3, 0.25, ConstantTerm::Included).unwrap();
     nets.push((g, (0..10).map(|j| 0.5 + 3.0 * j as f64).collect()));
     let scattered = [
         (Point::new(0.1, 0.7), 0.2),
@@ -389,7 +389,7 @@ fn unit_square_densities() -> (GaussianMixture, Vec<(BasisNetwork, Vec<f64>)>) {
         (Point::new(0.6, 0.05), 0.25),
     ];
     nets.push((
-        BasisNetwork::new(false, &scattered).unwrap(),
+        BasisNetwork::new(ConstantTerm::Omitted, &scattered).unwrap(),
         vec![2.0, 0.3, 7.0, 1.0],
     ));
     (GaussianMixture::paper(), nets)
@@ -778,17 +778,17 @@ fn cut_cases(q: &ConvexPolygon) -> Vec<CutCase> {
         // 25 Gaussians, 5 + 5 axis factors: the separable path (per-axis cut-off).
         (
             "basis 5x5 grid (separable)",
-            BasisNetwork::grid(q, 5, 5, 0.2, true).unwrap(),
+            BasisNetwork::grid(q, 5, 5, 0.2, ConstantTerm::Included).unwrap(),
         ),
         // 4 Gaussians, 2 + 2 factors: not worth it, the direct path (Euclidean cut-off).
         (
             "basis 2x2 grid (direct)",
-            BasisNetwork::grid(q, 2, 2, 0.2, true).unwrap(),
+            BasisNetwork::grid(q, 2, 2, 0.2, ConstantTerm::Included).unwrap(),
         ),
         // A sparse separable grid: most of Q is beyond 8σ of every axis factor.
         (
             "basis sparse 3x3 (separable)",
-            BasisNetwork::new(true, &sparse).unwrap(),
+            BasisNetwork::new(ConstantTerm::Included, &sparse).unwrap(),
         ),
     ];
     for (name, net) in nets {
@@ -915,7 +915,7 @@ fn cut_off_never_leaves_nothing() {
     ];
     let mix = GaussianMixture::new(0.0, vec![g(1.0, 1.0), g(2.0, 1.0), g(2.0, 2.0)]).unwrap();
     let direct = BasisNetwork::new(
-        false,
+        ConstantTerm::Omitted,
         &[(Point::new(1.0, 1.0), 0.2), (Point::new(2.0, 2.0), 0.2)],
     )
     .unwrap();
@@ -924,7 +924,7 @@ fn cut_off_never_leaves_nothing() {
         .iter()
         .flat_map(|&y| [1.0, 1.5, 2.0].map(|x| (Point::new(x, y), 0.2)))
         .collect();
-    let separable = BasisNetwork::new(false, &centres).unwrap();
+    let separable = BasisNetwork::new(ConstantTerm::Omitted, &centres).unwrap();
     let plain_mix = PlainMixture::of(&mix);
     let a_direct = vec![1.0, 2.0];
     let a_sep: Vec<f64> = (0..9).map(|j| 1.0 + j as f64).collect();
@@ -1443,7 +1443,7 @@ proptest! {
             let centres: Vec<(Point, f64)> = (0..10)
                 .map(|j| (Point::new(0.05 + 0.09 * j as f64, (0.37 * j as f64 + 0.1) % 1.0), 0.15 + 0.01 * j as f64))
                 .collect();
-            BasisNetwork::new(false, &centres).unwrap()
+            BasisNetwork::new(ConstantTerm::Omitted, &centres).unwrap()
         };
         let robots = seeded_points(&q, 12, seed);
         let (_, caught) = check_robot_rates(&net, &a, &robots, &Rule::default(), None)?;
@@ -1681,7 +1681,7 @@ fn zero_weight_gaussian_does_not_disable_the_safety_net() {
 fn large_networks_value_matches_values_bitwise() {
     let q = ConvexPolygon::unit_square();
     for side in [9usize, 12, 16] {
-        let net = BasisNetwork::grid(&q, side, side, 0.15, true).unwrap();
+        let net = BasisNetwork::grid(&q, side, side, 0.15, ConstantTerm::Included).unwrap();
         let a: Vec<f64> = (0..net.len()).map(|j| 0.1 + (j % 7) as f64).collect();
         let phi = net.with_parameters(a, 0.1).unwrap();
         let pts: Vec<Point> = (0..BATCH)

@@ -3,12 +3,9 @@
 //! threads must give the same bits. Networks are large enough (600 robots) to be split
 //! into many parallel tasks.
 
-use ladybug_adaptation::{AdaptationGains, AdaptiveIntegrator, AdaptiveSimulation};
-use ladybug_control::{
-    BasisNetwork, GaussianMixture, Integrator, LadybugLaw, NonAdaptiveSimulation,
-};
+use ladybug_adaptation::{AdaptationGains, AdaptiveSimulation};
+use ladybug_control::{BasisNetwork, Integrator, NonAdaptiveSimulation};
 use ladybug_geometry::{ConvexPolygon, Point};
-use ladybug_quadrature::Rule;
 use ladybug_testkit::strategies::seeded_points;
 
 fn starts(n: usize) -> Vec<Point> {
@@ -27,18 +24,12 @@ fn non_adaptive_steps_do_not_depend_on_threads() {
     let run = |threads: usize, integrator: Integrator| -> Vec<u64> {
         pool(threads).install(|| {
             let n = 600;
-            let law = LadybugLaw::ladybug(1.0, 10.0, n, 5).unwrap();
-            let mut sim = NonAdaptiveSimulation::new(
-                ConvexPolygon::unit_square(),
-                &starts(n),
-                GaussianMixture::paper(),
-                Rule::default(),
-                law,
-                integrator,
-                0.005,
-                false,
-            )
-            .unwrap();
+            let mut sim = NonAdaptiveSimulation::builder(&starts(n))
+                .ladybug(10.0, 5)
+                .integrator(integrator)
+                .dt(0.005)
+                .build()
+                .unwrap();
             for _ in 0..5 {
                 sim.step().unwrap();
             }
@@ -69,7 +60,6 @@ fn adaptive_steps_do_not_depend_on_threads() {
     let run = |threads: usize, consensus: f64| -> Vec<u64> {
         pool(threads).install(|| {
             let n = 600;
-            let law = LadybugLaw::ladybug(1.0, 10.0, n, 5).unwrap();
             let gains = AdaptationGains::new(
                 5.0,
                 vec![1.0; 10],
@@ -79,20 +69,13 @@ fn adaptive_steps_do_not_depend_on_threads() {
             )
             .unwrap();
             let truth = basis.with_parameters(a.clone(), 0.1).unwrap();
-            let mut sim = AdaptiveSimulation::new(
-                ConvexPolygon::unit_square(),
-                &starts(n),
-                truth,
-                a.clone(),
-                basis.clone(),
-                gains,
-                law,
-                Rule::default(),
-                AdaptiveIntegrator::SemiImplicitEuler,
-                0.005,
-                false,
-            )
-            .unwrap();
+            let mut sim = AdaptiveSimulation::builder(&starts(n))
+                .truth(truth)
+                .gains(gains)
+                .ladybug(10.0, 5)
+                .dt(0.005)
+                .build()
+                .unwrap();
             for _ in 0..5 {
                 sim.step().unwrap();
             }

@@ -19,8 +19,8 @@ use ladybug_adaptation::{
     DataWeight, LearnerView, RobotWorkspace, block_len, packed_len, robot_rates,
 };
 use ladybug_control::{
-    BasisNetwork, Gaussian, GaussianMixture, Integrator, LadybugLaw, NonAdaptiveSimulation,
-    SensoryFunction, cell_coverage, exp_in_place,
+    BasisNetwork, ConstantTerm, Gaussian, GaussianMixture, Integrator, NonAdaptiveSimulation,
+    SensoryFunction, StepBound, cell_coverage, exp_in_place,
 };
 use ladybug_geometry::{ConvexPolygon, Point, VoronoiPartition};
 use ladybug_quadrature::simd::{self, SimdLevel};
@@ -198,7 +198,7 @@ fn densities() -> Vec<(&'static str, Box<dyn SensoryFunction>)> {
         (
             "a 20-centre basis density (direct path, cut-off)",
             Box::new(
-                BasisNetwork::new(true, &scattered)
+                BasisNetwork::new(ConstantTerm::Included, &scattered)
                     .unwrap()
                     .with_parameters((0..21).map(|j| 0.5 + j as f64).collect(), 0.1)
                     .unwrap(),
@@ -284,8 +284,8 @@ fn adaptive_robot_update_has_the_same_bits_at_every_level() {
         .collect();
     let nets = [
         BasisNetwork::paper(),
-        BasisNetwork::new(false, &small).unwrap(),
-        BasisNetwork::new(true, &big).unwrap(),
+        BasisNetwork::new(ConstantTerm::Omitted, &small).unwrap(),
+        BasisNetwork::new(ConstantTerm::Included, &big).unwrap(),
     ];
     for basis in &nets {
         let m = basis.len();
@@ -348,18 +348,11 @@ fn nonadaptive_steps_have_the_same_bits_at_every_level() {
     let n = 150;
     for (integrator, steps) in [(Integrator::Euler, 20), (Integrator::Rk4, 5)] {
         let results = at_each_level(|| {
-            let law = LadybugLaw::ladybug(1.0, 10.0, n, 7).unwrap();
-            let mut sim = NonAdaptiveSimulation::new(
-                ConvexPolygon::unit_square(),
-                &starts(n),
-                GaussianMixture::paper(),
-                Rule::default(),
-                law,
-                integrator,
-                0.01,
-                false,
-            )
-            .unwrap();
+            let mut sim = NonAdaptiveSimulation::builder(&starts(n))
+                .ladybug(10.0, 7)
+                .integrator(integrator)
+                .build()
+                .unwrap();
             for _ in 0..steps {
                 sim.step().unwrap();
             }
@@ -382,22 +375,18 @@ fn adaptive_steps_have_the_same_bits_at_every_level() {
         let results = at_each_level(|| {
             let basis = BasisNetwork::paper();
             let truth = basis.with_parameters(a.clone(), 0.1).unwrap();
-            let law = LadybugLaw::ladybug(1.0, 10.0, n, 9).unwrap();
-            let mut sim = AdaptiveSimulation::new(
-                ConvexPolygon::unit_square(),
-                &starts(n),
-                truth,
-                a.clone(),
-                basis,
-                AdaptationGains::new(5.0, vec![1.0; 10], 0.1, DataWeight::SpeedSquared, 0.5)
-                    .unwrap(),
-                law,
-                Rule::default(),
-                method,
-                0.001,
-                true,
-            )
-            .unwrap();
+            let mut sim = AdaptiveSimulation::builder(&starts(n))
+                .truth(truth)
+                .gains(
+                    AdaptationGains::new(5.0, vec![1.0; 10], 0.1, DataWeight::SpeedSquared, 0.5)
+                        .unwrap(),
+                )
+                .ladybug(10.0, 9)
+                .integrator(method)
+                .dt(0.001)
+                .step_bound(StepBound::Unchecked)
+                .build()
+                .unwrap();
             for _ in 0..steps {
                 sim.step().unwrap();
             }

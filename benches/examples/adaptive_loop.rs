@@ -1,11 +1,8 @@
 //! Adaptive steps in a loop, for profiling:
 //! `cargo run --release -p ladybug-benches --example adaptive_loop -- N STEPS`
 //! (`LADYBUG_SIMD=baseline|avx2|avx512` forces a SIMD level; unset: the best available).
-use ladybug_adaptation::{AdaptationGains, AdaptiveIntegrator, AdaptiveSimulation};
+use ladybug_adaptation::AdaptiveSimulation;
 use ladybug_benches::{simd_level_from_env, uniform_unit_square};
-use ladybug_control::{BasisNetwork, LadybugLaw};
-use ladybug_geometry::ConvexPolygon;
-use ladybug_quadrature::Rule;
 
 fn main() {
     let args: Vec<usize> = std::env::args()
@@ -16,26 +13,13 @@ fn main() {
         args.first().copied().unwrap_or(1000),
         args.get(1).copied().unwrap_or(20),
     );
-    let basis = BasisNetwork::paper();
-    let mut a = vec![0.1; 10];
-    a[1] = 100.0;
-    a[9] = 100.0;
-    let truth = basis.with_parameters(a.clone(), 0.1).expect("valid");
-    let law = LadybugLaw::ladybug(1.0, 10.0, n, 1).expect("valid");
-    let mut sim = AdaptiveSimulation::new(
-        ConvexPolygon::unit_square(),
-        &uniform_unit_square(n, 3),
-        truth,
-        a,
-        basis,
-        AdaptationGains::paper(10),
-        law,
-        Rule::default(),
-        AdaptiveIntegrator::SemiImplicitEuler,
-        0.001,
-        false,
-    )
-    .expect("valid");
+    // The paper's sec. IV-B run (eq. 35's truth and basis, k = 1, f = 10, γ = 5, Γ = I,
+    // a_min = 0.1, semi-implicit Euler: the builder's defaults), signs from seed 1, dt = 0.001.
+    let mut sim = AdaptiveSimulation::builder(&uniform_unit_square(n, 3))
+        .ladybug(10.0, 1)
+        .dt(0.001)
+        .build()
+        .expect("valid");
     let level = simd_level_from_env();
     let t = std::time::Instant::now();
     for _ in 0..steps {

@@ -2,9 +2,7 @@
 //! `cargo run --release -p ladybug-benches --example nonadaptive_loop -- N STEPS`
 //! (`LADYBUG_SIMD=baseline|avx2|avx512` forces a SIMD level; unset: the best available).
 use ladybug_benches::{simd_level_from_env, uniform_unit_square};
-use ladybug_control::{GaussianMixture, Integrator, LadybugLaw, NonAdaptiveSimulation};
-use ladybug_geometry::ConvexPolygon;
-use ladybug_quadrature::Rule;
+use ladybug_control::NonAdaptiveSimulation;
 
 fn main() {
     let args: Vec<usize> = std::env::args()
@@ -15,18 +13,12 @@ fn main() {
         args.first().copied().unwrap_or(10_000),
         args.get(1).copied().unwrap_or(20),
     );
-    let law = LadybugLaw::ladybug(1.0, 10.0, n, 1).expect("valid");
-    let mut sim = NonAdaptiveSimulation::new(
-        ConvexPolygon::unit_square(),
-        &uniform_unit_square(n, 3),
-        GaussianMixture::paper(),
-        Rule::default(),
-        law,
-        Integrator::Euler,
-        0.01,
-        false,
-    )
-    .expect("valid");
+    // The paper's sec. III-B run (k = 1, f = 10, Q the unit square, φ of eq. 11, explicit
+    // Euler, dt = 0.01: the builder's defaults), signs from seed 1, from seeded uniform starts.
+    let mut sim = NonAdaptiveSimulation::builder(&uniform_unit_square(n, 3))
+        .ladybug(10.0, 1)
+        .build()
+        .expect("valid");
     let level = simd_level_from_env();
     let t = std::time::Instant::now();
     for _ in 0..steps {

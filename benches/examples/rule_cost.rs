@@ -6,12 +6,9 @@
 //! density (eq. 11) or basis (eq. 35, paper's a), Euler (known) or semi-implicit Euler
 //! (learned) steps of 0.01 and 0.001.
 
-use ladybug_adaptation::{AdaptationGains, AdaptiveIntegrator, AdaptiveSimulation};
+use ladybug_adaptation::AdaptiveSimulation;
 use ladybug_benches::uniform_unit_square;
-use ladybug_control::{
-    BasisNetwork, GaussianMixture, Integrator, LadybugLaw, NonAdaptiveSimulation,
-};
-use ladybug_geometry::ConvexPolygon;
+use ladybug_control::NonAdaptiveSimulation;
 use ladybug_quadrature::{DEFAULT_TOLERANCE, Rule};
 
 fn main() {
@@ -24,45 +21,24 @@ fn main() {
         "auto" => Rule::auto(DEFAULT_TOLERANCE).expect("valid"),
         other => panic!("unknown rule {other:?} (d8, d20, auto)"),
     };
-    let law = LadybugLaw::ladybug(1.0, 10.0, n, 1).expect("valid");
-    let q = ConvexPolygon::unit_square();
     let start = uniform_unit_square(n, 3);
     let t = std::time::Instant::now();
     if args.get(3).is_some_and(|a| a == "adaptive") {
-        let basis = BasisNetwork::paper();
-        let mut a = vec![0.1; 10];
-        a[1] = 100.0;
-        a[9] = 100.0;
-        let truth = basis.with_parameters(a.clone(), 0.1).expect("valid");
-        let mut sim = AdaptiveSimulation::new(
-            q,
-            &start,
-            truth,
-            a,
-            basis,
-            AdaptationGains::paper(10),
-            law,
-            rule,
-            AdaptiveIntegrator::SemiImplicitEuler,
-            0.001,
-            false,
-        )
-        .expect("valid");
+        let mut sim = AdaptiveSimulation::builder(&start)
+            .ladybug(10.0, 1)
+            .rule(rule)
+            .dt(0.001)
+            .build()
+            .expect("valid");
         for _ in 0..steps {
             sim.step().expect("step");
         }
     } else {
-        let mut sim = NonAdaptiveSimulation::new(
-            q,
-            &start,
-            GaussianMixture::paper(),
-            rule,
-            law,
-            Integrator::Euler,
-            0.01,
-            false,
-        )
-        .expect("valid");
+        let mut sim = NonAdaptiveSimulation::builder(&start)
+            .ladybug(10.0, 1)
+            .rule(rule)
+            .build()
+            .expect("valid");
         for _ in 0..steps {
             sim.step().expect("step");
         }

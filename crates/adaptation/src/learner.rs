@@ -48,25 +48,50 @@ pub(crate) struct LearnerScratch {
     b: Vec<f64>,
 }
 
-/// With `A = ∫ K(q) (q − p_i)ᵀ` (m × 2, interleaved: `a[2j] = A_j0`, `a[2j + 1] = A_j1`),
-/// `F_i = A K Aᵀ / M̂` (eq. 21) column by column into `f` (`f[c m + j] = F_jc`),
-/// `F_i â_i` into `fa` and `Λ_i â_i` into `la`, with `Λ_i` given packed (upper triangle by
-/// rows). Entry by entry: `F_jc = b_j·x A_c0 + b_j·y A_c1` with `b_j = (A_j0 / M̂, A_j1 /
-/// M̂) K` (as `A_j0 · (1/M̂)`), and the sums over c in ascending order from 0.
-#[allow(clippy::too_many_arguments)]
+/// What [`learner_products`] reads: one robot's cell moments, gain and learner state.
+pub(crate) struct LearnerInputs<'a> {
+    /// `A = ∫ K(q) (q − p_i)ᵀ` (m × 2, interleaved: `a[2j] = A_j0`, `a[2j + 1] = A_j1`).
+    pub(crate) a: &'a [f64],
+    /// `1 / M̂_i`.
+    pub(crate) inv_mass: f64,
+    /// `K` with the effective `f_i`.
+    pub(crate) kg: GainMatrix,
+    /// `â_i`.
+    pub(crate) a_hat: &'a [f64],
+    /// `Λ_i`, packed (upper triangle by rows).
+    pub(crate) packed_lambda: &'a [f64],
+}
+
+/// Where [`learner_products`] writes: `F_i` (m × m, column-major), `F_i â_i` and
+/// `Λ_i â_i` (m each).
+pub(crate) struct LearnerProducts<'a> {
+    /// `F_i`: `f[c m + j] = F_jc`.
+    pub(crate) f: &'a mut [f64],
+    /// `F_i â_i`.
+    pub(crate) fa: &'a mut [f64],
+    /// `Λ_i â_i`.
+    pub(crate) la: &'a mut [f64],
+}
+
+/// `F_i = A K Aᵀ / M̂` (eq. 21) column by column into `out.f`, `F_i â_i` into `out.fa` and
+/// `Λ_i â_i` into `out.la` (see [`LearnerInputs`], [`LearnerProducts`]). Entry by entry:
+/// `F_jc = b_j·x A_c0 + b_j·y A_c1` with `b_j = (A_j0 / M̂, A_j1 / M̂) K` (as
+/// `A_j0 · (1/M̂)`), and the sums over c in ascending order from 0.
 #[inline(always)]
 pub(crate) fn learner_products<D: Dim>(
     d: D,
-    a: &[f64],
-    inv_mass: f64,
-    kg: GainMatrix,
-    a_hat: &[f64],
-    packed_lambda: &[f64],
+    input: &LearnerInputs<'_>,
     scratch: &mut LearnerScratch,
-    f: &mut [f64],
-    fa: &mut [f64],
-    la: &mut [f64],
+    out: LearnerProducts<'_>,
 ) {
+    let LearnerInputs {
+        a,
+        inv_mass,
+        kg,
+        a_hat,
+        packed_lambda,
+    } = *input;
+    let LearnerProducts { f, fa, la } = out;
     let m = d.get();
     let (a, a_hat, f, fa, la) = (
         &a[..2 * m],

@@ -3,7 +3,9 @@
 //! for consensus) — nothing else reaches it.
 
 use crate::AdaptationGains;
-use crate::learner::{Fixed, LearnerScratch, PAPER_M, learner_products};
+use crate::learner::{
+    Fixed, LearnerInputs, LearnerProducts, LearnerScratch, PAPER_M, learner_products,
+};
 use ladybug_control::{BasisNetwork, GainMatrix, effective_exploration_gain};
 use ladybug_geometry::{ConvexPolygon, Point, PolygonView, Vector};
 use ladybug_quadrature::simd::{self, Simd, WithSimd};
@@ -307,19 +309,22 @@ fn robot_terms_at<S: Simd>(
     ws.f_matrix.resize(m * m, 0.0);
     ws.f_times_a.resize(m, 0.0);
     ws.lambda_a.resize(m, 0.0);
-    let inv_mass = 1.0 / mass_hat;
-    let (a, f, fa, la, sc) = (
-        &acc[3..],
-        &mut ws.f_matrix,
-        &mut ws.f_times_a,
-        &mut ws.lambda_a,
-        &mut ws.learner,
-    );
+    let inputs = LearnerInputs {
+        a: &acc[3..],
+        inv_mass: 1.0 / mass_hat,
+        kg,
+        a_hat: l.a_hat,
+        packed_lambda: l.big_lambda,
+    };
+    let out = LearnerProducts {
+        f: &mut ws.f_matrix,
+        fa: &mut ws.f_times_a,
+        la: &mut ws.lambda_a,
+    };
     if m == PAPER_M {
-        let d = Fixed::<PAPER_M>;
-        learner_products(d, a, inv_mass, kg, l.a_hat, l.big_lambda, sc, f, fa, la);
+        learner_products(Fixed::<PAPER_M>, &inputs, &mut ws.learner, out);
     } else {
-        learner_products(m, a, inv_mass, kg, l.a_hat, l.big_lambda, sc, f, fa, la);
+        learner_products(m, &inputs, &mut ws.learner, out);
     }
     // Consensus Σ_j l_ij (â_i − â_j).
     ws.consensus.clear();

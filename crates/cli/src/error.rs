@@ -8,6 +8,7 @@
 //! | 70 | an internal error (a bug in ladybug; sysexits' `EX_SOFTWARE`): no valid input reaches it | [`CliError::Internal`] |
 
 use crate::figures::FigureError;
+use ladybug_control::StepBound;
 use ladybug_geometry::GeometryError;
 use ladybug_quadrature::QuadratureError;
 use ladybug_simulator::{BUILTIN_NAMES, ScenarioError, SimError};
@@ -196,7 +197,7 @@ impl CliError {
     /// The error of a run that failed part-way: bad input when the scenario asked for it
     /// (`allow-unstable = true`, or an explicit adaptive step over the stiffness bound),
     /// otherwise a bug.
-    pub fn run_failed(scenario: &str, allow_unstable: bool, source: SimError) -> Self {
+    pub fn run_failed(scenario: &str, step_bound: StepBound, source: SimError) -> Self {
         let stiff = matches!(
             &source,
             SimError::Step {
@@ -211,7 +212,7 @@ impl CliError {
                 source,
                 hint: "change integrator.dt or integrator.kind",
             }
-        } else if allow_unstable {
+        } else if step_bound == StepBound::Unchecked {
             CliError::RunInput {
                 scenario,
                 source,
@@ -291,11 +292,11 @@ mod tests {
         assert!(e.to_string().contains("bug"), "{e}");
         let nonfinite = || SimError::NonFinite { time: 1.0 };
         assert_eq!(
-            CliError::run_failed("s", true, nonfinite()).exit_code(),
+            CliError::run_failed("s", StepBound::Unchecked, nonfinite()).exit_code(),
             EXIT_INPUT
         );
         assert_eq!(
-            CliError::run_failed("s", false, nonfinite()).exit_code(),
+            CliError::run_failed("s", StepBound::Checked, nonfinite()).exit_code(),
             EXIT_INTERNAL
         );
         let stiff = SimError::Step {
@@ -306,7 +307,7 @@ mod tests {
                 bound: 0.05,
             },
         };
-        let e = CliError::run_failed("s", false, stiff);
+        let e = CliError::run_failed("s", StepBound::Checked, stiff);
         assert_eq!(e.exit_code(), EXIT_INPUT);
         assert!(e.to_string().contains("integrator.dt"), "{e}");
     }

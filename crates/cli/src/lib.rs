@@ -4,6 +4,7 @@
 //!
 //! ```
 //! use ladybug_cli::figures::Formats;
+//! use ladybug_cli::progress::Progress;
 //! use ladybug_cli::run::{RunArgs, prepare, run_one};
 //! let out = tempfile::tempdir().unwrap();
 //! let args = RunArgs {
@@ -12,7 +13,7 @@
 //!     ..RunArgs::default()
 //! };
 //! let (prepared, _default_out) = prepare(&args).unwrap();
-//! let done = run_one(&prepared, out.path(), Formats::None, false).unwrap();
+//! let done = run_one(&prepared, out.path(), Formats::None, Progress::Hidden).unwrap();
 //! assert_eq!(done.summary.steps, 5);
 //! assert!(out.path().join("summary.json").is_file());
 //! // Bad input is exit status 2, with the field named.

@@ -11,7 +11,8 @@
 mod swarm;
 
 use clap::{Parser, Subcommand};
-use ladybug_cli::{cells, progress, reproduce, run};
+use ladybug_cli::progress::Progress;
+use ladybug_cli::{cells, reproduce, run};
 use ladybug_simulator::{BUILTIN_NAMES, ScenarioError, builtin};
 use std::io::Write;
 use std::process::ExitCode;
@@ -82,7 +83,11 @@ fn print(text: &str) -> Result<(), CliError> {
 }
 
 fn dispatch(cli: Cli) -> Result<(), CliError> {
-    let progress = progress::enabled(cli.quiet);
+    let progress = if cli.quiet {
+        Progress::Hidden
+    } else {
+        Progress::on_terminal()
+    };
     // What was done and where it went, unless --quiet.
     let done = |text: String, started: std::time::Instant| {
         if cli.quiet {

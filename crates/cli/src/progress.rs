@@ -3,14 +3,30 @@
 use indicatif::{ProgressBar, ProgressStyle};
 use std::io::IsTerminal;
 
-/// Whether a progress bar should be drawn: not `--quiet`, and standard error is a terminal.
-pub fn enabled(quiet: bool) -> bool {
-    !quiet && std::io::stderr().is_terminal()
+/// Whether a long command draws a progress bar.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Progress {
+    /// A bar on standard error.
+    Bar,
+    /// None (`--quiet`, or standard error is not a terminal).
+    Hidden,
 }
 
-/// A bar of `len` steps labelled `what`, or a hidden one when `enabled` is false.
-pub fn bar(len: u64, enabled: bool, what: &str) -> ProgressBar {
-    if !enabled {
+impl Progress {
+    /// [`Progress::Bar`] when standard error is a terminal, [`Progress::Hidden`] otherwise
+    /// (a pipe, a file). `--quiet` is [`Progress::Hidden`] whatever this says.
+    pub fn on_terminal() -> Self {
+        if std::io::stderr().is_terminal() {
+            Progress::Bar
+        } else {
+            Progress::Hidden
+        }
+    }
+}
+
+/// A bar of `len` steps labelled `what`, or a hidden one for [`Progress::Hidden`].
+pub fn bar(len: u64, progress: Progress, what: &str) -> ProgressBar {
+    if progress == Progress::Hidden {
         return ProgressBar::hidden();
     }
     let pb = ProgressBar::new(len);

@@ -2,9 +2,9 @@
 //! their summary (means over the seeds) and the figures.
 
 use crate::error::{CliError, InternalError};
-use crate::figures::{self, Formats};
+use crate::figures::{self, Formats, YAxis};
 use crate::outputs::{RunSummary, to_json, write_atomic, write_figure};
-use crate::progress::bar;
+use crate::progress::{Progress, bar};
 use crate::report::{mean_ci, report};
 use crate::run::{figure_error, series};
 use ladybug_simulator::{BUILTIN_NAMES, Overrides, Prepared, RunOutput, builtin, run};
@@ -109,7 +109,7 @@ pub fn reproduce(
     out: &Path,
     seeds: u64,
     formats: Formats,
-    progress: bool,
+    progress: Progress,
 ) -> Result<ReproduceReport, CliError> {
     if seeds == 0 {
         return Err(CliError::Invalid {
@@ -140,7 +140,7 @@ pub fn reproduce(
         .par_iter()
         .map(|p| {
             let r = run(p, &|_| {}).map_err(|e| {
-                CliError::run_failed(&p.scenario.name, p.scenario.integrator.allow_unstable, e)
+                CliError::run_failed(&p.scenario.name, p.scenario.integrator.step_bound(), e)
             });
             pb.inc(1);
             r
@@ -227,12 +227,12 @@ fn reproduce_figures(
               title: &str,
               y: &str,
               s: Vec<(String, Vec<(f64, f64)>)>,
-              log: bool|
+              y_axis: YAxis|
      -> Result<usize, CliError> {
         write_figure(
             figs,
             stem,
-            &figures::time_series(title, y, &s, log, formats).map_err(figure_error(stem))?,
+            &figures::time_series(title, y, &s, y_axis, formats).map_err(figure_error(stem))?,
             formats,
         )?;
         Ok(formats.extensions().len())
@@ -245,7 +245,7 @@ fn reproduce_figures(
             ("ladybug".into(), series(nl, |r| Some(r.mean_true_error))),
             ("basic".into(), series(nb, |r| Some(r.mean_true_error))),
         ],
-        true,
+        YAxis::Log,
     )?;
     written += ts(
         "nonadaptive-cost",
@@ -255,7 +255,7 @@ fn reproduce_figures(
             ("ladybug".into(), series(nl, |r| Some(r.cost))),
             ("basic".into(), series(nb, |r| Some(r.cost))),
         ],
-        false,
+        YAxis::Linear,
     )?;
     written += ts(
         "adaptive-position-error",
@@ -279,7 +279,7 @@ fn reproduce_figures(
                 series(ab, |r| r.mean_estimated_error),
             ),
         ],
-        true,
+        YAxis::Log,
     )?;
     written += ts(
         "adaptive-lyapunov",
@@ -289,7 +289,7 @@ fn reproduce_figures(
             ("ladybug".into(), series(al, |r| r.lyapunov)),
             ("basic".into(), series(ab, |r| r.lyapunov)),
         ],
-        true,
+        YAxis::Log,
     )?;
     written += ts(
         "adaptive-persistent-excitation",
@@ -299,7 +299,7 @@ fn reproduce_figures(
             ("ladybug".into(), series(al, |r| r.min_pe_eigenvalue)),
             ("basic".into(), series(ab, |r| r.min_pe_eigenvalue)),
         ],
-        true,
+        YAxis::Log,
     )?;
     written += ts(
         "explored-area",
@@ -323,7 +323,7 @@ fn reproduce_figures(
                 series(nb, |r| Some(r.min_explored_fraction)),
             ),
         ],
-        false,
+        YAxis::Linear,
     )?;
     Ok(written)
 }

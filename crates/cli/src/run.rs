@@ -2,11 +2,11 @@
 //! its summary, CSVs and figures.
 
 use crate::error::{CliError, InternalError};
-use crate::figures::{self, Formats, MAX_DRAWN};
+use crate::figures::{self, Formats, MAX_DRAWN, YAxis};
 use crate::outputs::{
     RunSummary, TrajectoryWriter, metrics_csv, to_json, write_atomic, write_figure,
 };
-use crate::progress::bar;
+use crate::progress::{Progress, bar};
 use ladybug_simulator::{
     IntegratorKind, Overrides, Prepared, Record, RunOptions, RunOutput, Scenario, Track, builtin,
     run_with,
@@ -169,7 +169,13 @@ fn run_figures(run: &RunOutput, dir: &Path, formats: Formats) -> Result<usize, C
     }
     figure(
         "position-error",
-        figures::time_series("Mean position error", "mean error", &errors, true, formats),
+        figures::time_series(
+            "Mean position error",
+            "mean error",
+            &errors,
+            YAxis::Log,
+            formats,
+        ),
     )?;
     let (name, values) = if run.adaptive {
         ("Lyapunov function V", series(run, |r| r.lyapunov))
@@ -178,7 +184,13 @@ fn run_figures(run: &RunOutput, dir: &Path, formats: Formats) -> Result<usize, C
     };
     figure(
         "lyapunov",
-        figures::time_series(name, name, &[(name.to_string(), values)], true, formats),
+        figures::time_series(
+            name,
+            name,
+            &[(name.to_string(), values)],
+            YAxis::Log,
+            formats,
+        ),
     )?;
     figure(
         "explored",
@@ -189,7 +201,7 @@ fn run_figures(run: &RunOutput, dir: &Path, formats: Formats) -> Result<usize, C
                 "min explored".to_string(),
                 series(run, |r| Some(r.min_explored_fraction)),
             )],
-            false,
+            YAxis::Linear,
             formats,
         ),
     )?;
@@ -203,7 +215,7 @@ fn run_figures(run: &RunOutput, dir: &Path, formats: Formats) -> Result<usize, C
                     "min mineig Λ".to_string(),
                     series(run, |r| r.min_pe_eigenvalue),
                 )],
-                true,
+                YAxis::Log,
                 formats,
             ),
         )?;
@@ -279,7 +291,7 @@ pub fn run_one(
     prepared: &Prepared,
     out: &Path,
     formats: Formats,
-    progress: bool,
+    progress: Progress,
 ) -> Result<RunReport, CliError> {
     let created = missing_dirs(out);
     let mut trajectories = TrajectoryWriter::create(&out.join("trajectories.csv"))?;
@@ -303,7 +315,7 @@ pub fn run_one(
             }
             return Err(CliError::run_failed(
                 &prepared.scenario.name,
-                prepared.scenario.integrator.allow_unstable,
+                prepared.scenario.integrator.step_bound(),
                 e,
             ));
         }

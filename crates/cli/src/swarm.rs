@@ -191,7 +191,7 @@ mod with_transport {
     use super::{ModeArg, RobotArgs, SwarmArgs, check_common, parse_event};
     use crate::CliError;
     use ladybug_cli::InternalError;
-    use ladybug_cli::figures::{self, FigureError, Formats};
+    use ladybug_cli::figures::{self, FigureError, Formats, YAxis};
     use ladybug_cli::outputs::{RunSummary, metrics_csv, to_json, write_atomic, write_figure};
     use ladybug_cli::run::load_scenario;
     use ladybug_runtime::net::{NetConfig, RobotOptions, SwarmOptions, run_robot, run_swarm};
@@ -465,7 +465,7 @@ mod with_transport {
                 "Cost H (observed)",
                 "H",
                 &[("H".into(), cost)],
-                true,
+                YAxis::Log,
                 Formats::All,
             )
             .map_err(fig_err("cost"))?,
@@ -479,7 +479,7 @@ mod with_transport {
                 "Sum of the areas of the cells the robots computed themselves",
                 "area",
                 &[("own cells".into(), area)],
-                false,
+                YAxis::Linear,
                 Formats::All,
             )
             .map_err(fig_err("own-cells-area"))?,

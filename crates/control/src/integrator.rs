@@ -77,10 +77,11 @@ impl Integrator {
         }
     }
 
-    /// Check a step: `dt` positive and finite, below [`Integrator::max_stable_step`], and
-    /// `dt k ≤ 1` (the bound under which the boundary rule keeps every robot in Q, see
-    /// [`crate::effective_exploration_gain`]). `allow_unstable` skips the two bounds (the
-    /// user's explicit override), never the positivity check.
+    /// Check a step: `dt` positive and finite and, under [`StepBound::Checked`], below
+    /// [`Integrator::max_stable_step`] and with `dt k ≤ 1` (the bound under which the
+    /// boundary rule keeps every robot in Q, see [`crate::effective_exploration_gain`]).
+    /// [`StepBound::Unchecked`] skips the two bounds (the user's explicit override), never
+    /// the positivity check.
     ///
     /// # Errors
     /// [`ControlError::InvalidParameter`] or [`ControlError::StepTooLarge`].
@@ -89,10 +90,10 @@ impl Integrator {
         dt: f64,
         k: f64,
         f: f64,
-        allow_unstable: bool,
+        bound: StepBound,
     ) -> Result<(), ControlError> {
         crate::error::positive("time step dt", dt)?;
-        if allow_unstable {
+        if bound == StepBound::Unchecked {
             return Ok(());
         }
         let bound = self.max_stable_step(k, f);
@@ -118,6 +119,27 @@ impl Integrator {
         }
         Ok(())
     }
+}
+
+/// Whether a run checks its step `dt` against the explicit methods' bounds.
+///
+/// - [`StepBound::Checked`] (the default): setting up a run rejects a `dt` at or above the
+///   stability bound of the linearised error dynamics `ė = −K e` (eigenvalues `−k ± i f`),
+///   [`Integrator::max_stable_step`] (explicit Euler: `dt < 2k / (k² + f²)`, 0.0198 for the
+///   paper's k = 1, f = 10), and a `dt` with `dt k > 1`, above which the boundary rule no
+///   longer keeps every robot in Q ([`crate::effective_exploration_gain`]); see
+///   [`Integrator::check_step`]. An adaptive run stepped explicitly also checks the
+///   stiffness bound `dt < 2 / (γ λ_max(Γ) λ_max(Λ_i))` of the adaptation law before every
+///   step (the semi-implicit step needs no such bound).
+/// - [`StepBound::Unchecked`]: the user's explicit override; those bounds are not checked
+///   (a positive, finite `dt` is still required).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum StepBound {
+    /// Reject a step above the stability and invariance bounds.
+    #[default]
+    Checked,
+    /// Allow it (the explicit override).
+    Unchecked,
 }
 
 /// A reusable stepper: the stage buffers live here, so a step allocates nothing.

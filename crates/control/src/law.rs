@@ -52,6 +52,51 @@ pub fn exploration_gains(robots: usize, f: f64, seed: u64) -> Result<Vec<f64>, C
         .collect())
 }
 
+/// How each robot's exploration gain `f_i` is chosen, before the robots are counted
+/// (sec. III-A). The default is the paper's ladybug law, `f = 10` with the sign of each
+/// robot drawn at random (sec. III-B), here from seed 1 (the built-in scenarios' seed).
+#[derive(Debug, Clone, PartialEq)]
+pub enum Exploration {
+    /// `f_i = 0` for every robot: the basic controller of Cortés et al. ("the controller
+    /// from [1] can be recovered simply by setting f_i = 0", sec. III).
+    Basic,
+    /// `f_i = ±f`, the same magnitude for every robot, the sign of each drawn at
+    /// initialisation from `sign_seed` ([`exploration_gains`]).
+    Ladybug {
+        /// The magnitude `f ≥ 0` (the paper's 10).
+        f: f64,
+        /// The seed of the signs.
+        sign_seed: u64,
+    },
+    /// Given gains `f_i`, one per robot in robot order.
+    PerRobot(Vec<f64>),
+}
+
+impl Default for Exploration {
+    fn default() -> Self {
+        Exploration::Ladybug {
+            f: 10.0,
+            sign_seed: 1,
+        }
+    }
+}
+
+impl Exploration {
+    /// The law with control gain `k` for `robots` robots: [`LadybugLaw::basic`],
+    /// [`LadybugLaw::ladybug`] or [`LadybugLaw::new`].
+    ///
+    /// # Errors
+    /// As those constructors (a non-positive `k`, a negative or non-finite `f`, a
+    /// non-finite `f_i`, each named).
+    pub fn law(&self, k: f64, robots: usize) -> Result<LadybugLaw, ControlError> {
+        match self {
+            Exploration::Basic => LadybugLaw::basic(k, robots),
+            Exploration::Ladybug { f, sign_seed } => LadybugLaw::ladybug(k, *f, robots, *sign_seed),
+            Exploration::PerRobot(gains) => LadybugLaw::new(k, gains.clone()),
+        }
+    }
+}
+
 /// The non-adaptive ladybug law: control gain `k` and each robot's exploration gain.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LadybugLaw {

@@ -1,8 +1,9 @@
 //! The non-adaptive network: robots with integrator dynamics `ṗ_i = u_i` (eq. 6) under the
 //! ladybug law (eq. 7, 10), as a [`Dynamics`] for the shared integrators.
 
+use crate::builder::NonAdaptiveBuilder;
 use crate::coverage::{CellCoverage, cell_coverage};
-use crate::integrator::{Dynamics, Integrator, Stepper};
+use crate::integrator::{Dynamics, Stepper};
 use crate::law::{GainMatrix, LadybugLaw, effective_exploration_gain};
 use crate::{ControlError, SensoryFunction};
 use ladybug_geometry::{ConvexPolygon, Point, PolygonView, Vector, VoronoiPartition};
@@ -51,19 +52,38 @@ pub struct RobotUpdate {
     pub coverage: CellCoverage,
 }
 
+/// The fixed, shared parts of the non-adaptive law: what every robot's control uses
+/// besides its own position, gain and cell.
+#[derive(Clone, Copy)]
+pub struct CoverageContext<'a> {
+    /// Q.
+    pub region: &'a ConvexPolygon,
+    /// φ, known to every robot (Assumption 1).
+    pub phi: &'a dyn SensoryFunction,
+    /// Control gain k.
+    pub k: f64,
+    /// The cell integrals' rule.
+    pub rule: &'a Rule,
+    /// The step the discrete boundary rule plans for (`None`: eq. 10 only).
+    pub dt: Option<f64>,
+}
+
 /// Robot i's control `u_i = K e_i` (eq. 7) with the boundary rule (eq. 10, and its
-/// discrete form when `dt` is given; see [`effective_exploration_gain`]).
+/// discrete form when `ctx.dt` is given; see [`effective_exploration_gain`]).
 ///
 /// # Errors
 /// [`QuadratureError`] when the cell integrals fail.
 pub fn robot_control(
-    region: &ConvexPolygon,
-    k: f64,
+    ctx: &CoverageContext<'_>,
     robot: RobotInput<'_>,
-    phi: &dyn SensoryFunction,
-    rule: &Rule,
-    dt: Option<f64>,
 ) -> Result<RobotUpdate, QuadratureError> {
+    let CoverageContext {
+        region,
+        phi,
+        k,
+        rule,
+        dt,
+    } = *ctx;
     let coverage = cell_coverage(robot.cell, robot.position, phi, rule)?;
     let gain = GainMatrix {
         k,
@@ -179,16 +199,16 @@ impl<S: SensoryFunction> CoverageNetwork<S> {
         }
         self.evaluated.clear();
         self.partition.recompute(&self.region, positions)?;
-        let k = self.law.k();
         let n = positions.len();
         self.updates.resize(n, placeholder_update());
-        let (region, phi, rule, dt, partition) = (
-            &self.region,
-            &self.phi,
-            &self.rule,
-            self.dt,
-            &self.partition,
-        );
+        let ctx = CoverageContext {
+            region: &self.region,
+            phi: &self.phi,
+            k: self.law.k(),
+            rule: &self.rule,
+            dt: self.dt,
+        };
+        let partition = &self.partition;
         let gains = self.law.exploration_gains();
         let first_error = self
             .updates
@@ -201,7 +221,7 @@ impl<S: SensoryFunction> CoverageNetwork<S> {
                     exploration_gain: gains[i],
                     cell: partition.cell(i),
                 };
-                match robot_control(region, k, input, phi, rule, dt) {
+                match robot_control(&ctx, input) {
                     Ok(u) => {
                         *slot = u;
                         None
@@ -301,7 +321,8 @@ pub fn positions_in_region(
 /// microseconds of scheduling, more than such a pass.
 const PARALLEL_MIN_ROBOTS: usize = 8192;
 
-/// A validated non-adaptive run: the network, its stepper and its state.
+/// A validated non-adaptive run: the network, its stepper and its state. Set one up with
+/// [`NonAdaptiveSimulation::builder`].
 pub struct NonAdaptiveSimulation<S: SensoryFunction> {
     network: CoverageNetwork<S>,
     stepper: Stepper,
@@ -324,23 +345,20 @@ pub struct Snapshot {
 }
 
 impl<S: SensoryFunction> NonAdaptiveSimulation<S> {
-    /// Validate and set up a run.
-    ///
-    /// # Errors
-    /// [`ControlError::LengthMismatch`] (positions vs gains), [`ControlError::NotPositive`]
-    /// (φ on Q), [`ControlError::StepTooLarge`] (unless `allow_unstable`),
-    /// [`ControlError::Geometry`] (no robots, a robot outside Q, coincident robots, NaN).
-    #[allow(clippy::too_many_arguments)]
-    pub fn new(
-        region: ConvexPolygon,
-        positions: &[Point],
-        phi: S,
-        rule: Rule,
-        law: LadybugLaw,
-        integrator: Integrator,
-        dt: f64,
-        allow_unstable: bool,
-    ) -> Result<Self, ControlError> {
+    /// Validate and set up a run ([`NonAdaptiveBuilder::build`]).
+    pub(crate) fn start(setup: NonAdaptiveBuilder<S>) -> Result<Self, ControlError> {
+        let NonAdaptiveBuilder {
+            region,
+            positions,
+            phi,
+            k,
+            exploration,
+            rule,
+            integrator,
+            dt,
+            step_bound,
+        } = setup;
+        let law = exploration.law(k, positions.len())?;
         if law.exploration_gains().len() != positions.len() {
             return Err(ControlError::LengthMismatch {
                 name: "exploration gains",
@@ -349,10 +367,10 @@ impl<S: SensoryFunction> NonAdaptiveSimulation<S> {
             });
         }
         phi.check_positive_on(&region)?;
-        integrator.check_step(dt, law.k(), law.max_exploration(), allow_unstable)?;
+        integrator.check_step(dt, law.k(), law.max_exploration(), step_bound)?;
         let mut network = CoverageNetwork::new(region, phi, rule, law);
         network.set_step(Some(dt));
-        network.evaluate(positions)?;
+        network.evaluate(&positions)?;
         let state: Vec<f64> = positions.iter().flat_map(|p| [p.x, p.y]).collect();
         Ok(Self {
             network,

@@ -55,16 +55,12 @@ impl HalfPlane {
 ///
 /// Returns `false`, leaving `dst` untouched, when the polygon lies entirely inside the
 /// half-plane (nothing to clip). Allocates only if `dst` must grow.
-#[allow(clippy::too_many_arguments)]
 pub(crate) fn clip_convex<L: Copy>(
-    src: &[Point],
-    src_labels: &[L],
-    plane: &HalfPlane,
-    plane_label: L,
+    (src, src_labels): (&[Point], &[L]),
+    (plane, plane_label): (&HalfPlane, L),
     merge: f64,
     values: &mut Vec<f64>,
-    dst: &mut Vec<Point>,
-    dst_labels: &mut Vec<L>,
+    (dst, dst_labels): (&mut Vec<Point>, &mut Vec<L>),
 ) -> bool {
     let n = src.len();
     debug_assert_eq!(n, src_labels.len());

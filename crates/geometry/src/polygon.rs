@@ -413,14 +413,11 @@ impl ConvexPolygon {
         let merge = self.tolerances.vertex_merge * self.scale;
         let mut values = Vec::with_capacity(self.vertices.len());
         if !clip_convex(
-            &self.vertices,
-            &labels,
-            plane,
-            (),
+            (&self.vertices, &labels),
+            (plane, ()),
             merge,
             &mut values,
-            &mut out,
-            &mut out_labels,
+            (&mut out, &mut out_labels),
         ) {
             return Some(self.clone());
         }

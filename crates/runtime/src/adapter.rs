@@ -13,7 +13,7 @@ use ladybug_adaptation::{
     AdaptiveContext, AdaptiveRobotInput, LearnerView, Neighbour, RobotWorkspace, packed_index,
     packed_len, robot_rates, robot_terms,
 };
-use ladybug_control::{ControlError, RobotInput, robot_control};
+use ladybug_control::{ControlError, CoverageContext, RobotInput, StepBound, robot_control};
 use ladybug_geometry::{
     ConvexPolygon, EdgeSource, GeometryError, Point, VoronoiCell, VoronoiPartition, voronoi_cell,
 };
@@ -154,24 +154,38 @@ pub struct Stepped {
     pub error_norm: f64,
 }
 
+/// What robot i steps from this round: its own state, its cell and what it heard.
+#[derive(Debug, Clone, Copy)]
+pub struct StepInput<'a> {
+    /// t.
+    pub time: f64,
+    /// `p_i`.
+    pub position: Point,
+    /// The learner (learned density; `None` for a known one).
+    pub learner: Option<&'a Learner>,
+    /// Robot i's certified Voronoi cell.
+    pub cell: &'a VoronoiCell,
+    /// The heard robots `(j, p_j)` the cell was built from.
+    pub candidates: &'a [(usize, Point)],
+    /// `(j, â_j)` for the consensus term (ignored when ζ = 0 and for a known density).
+    pub neighbours: &'a [(usize, &'a [f64])],
+}
+
 /// One step of robot i from its cell: `p ← p + dt u` (explicit Euler on eq. 6), with the
 /// law of its density, then the projections (`â ≥ a_min`, `p ∈ Q`).
-///
-/// `neighbours` holds `(j, â_j)` for the consensus term (ignored when ζ = 0 and for a
-/// known density).
 ///
 /// # Errors
 /// [`ControlError::Quadrature`] (the cell integrals), [`ControlError::AdaptationStiff`]
 /// (explicit adaptive step over its bound).
-pub fn step(
-    know: &RobotKnowledge,
-    time: f64,
-    position: Point,
-    learner: Option<&Learner>,
-    cell: &VoronoiCell,
-    candidates: &[(usize, Point)],
-    neighbours: &[(usize, &[f64])],
-) -> Result<Stepped, ControlError> {
+pub fn step(know: &RobotKnowledge, input: &StepInput<'_>) -> Result<Stepped, ControlError> {
+    let &StepInput {
+        time,
+        position,
+        learner,
+        cell,
+        candidates,
+        neighbours,
+    } = input;
     let i = know.index;
     let region = &know.region;
     let dt = know.dt;
@@ -193,8 +207,14 @@ pub fn step(
                 exploration_gain: know.exploration_gain,
                 cell: view,
             };
-            let u =
-                robot_control(region, know.k, input, phi, &know.rule, Some(dt)).map_err(quad)?;
+            let ctx = CoverageContext {
+                region,
+                phi,
+                k: know.k,
+                rule: &know.rule,
+                dt: Some(dt),
+            };
+            let u = robot_control(&ctx, input).map_err(quad)?;
             // `x += dt * u` per coordinate, as `Stepper::step` (Euler), then `after_step`.
             let moved = Point::new(
                 position.x + dt * u.velocity.x,
@@ -211,7 +231,7 @@ pub fn step(
             gains,
             sensor,
             semi_implicit,
-            allow_unstable,
+            step_bound,
         } => {
             let l = learner.expect("a learned-density robot has a learner");
             let m = basis.len();
@@ -267,7 +287,7 @@ pub fn step(
                 );
                 est
             } else {
-                if !allow_unstable {
+                if *step_bound == StepBound::Checked {
                     check_stiffness(i, gains, l, dt)?;
                 }
                 let mut rates = vec![0.0; ladybug_adaptation::block_len(m)];

@@ -88,8 +88,9 @@ impl Heard {
         true
     }
 
-    /// Set j's liveness; returns the previous value.
-    pub fn set_liveness(&mut self, j: usize, alive: bool) -> Option<Liveness> {
+    /// Set j's liveness to `now` ([`Liveness::Alive`] or [`Liveness::Gone`];
+    /// [`Liveness::Unknown`] changes nothing); returns the previous value.
+    pub fn set_liveness(&mut self, j: usize, now: Liveness) -> Option<Liveness> {
         if j == self.me || j >= self.liveness.len() {
             return None;
         }
@@ -97,12 +98,14 @@ impl Heard {
         if before == Liveness::Gone {
             return Some(before);
         }
-        self.liveness[j] = if alive {
-            Liveness::Alive
-        } else {
-            self.rounds[j].clear();
-            Liveness::Gone
-        };
+        match now {
+            Liveness::Alive => self.liveness[j] = Liveness::Alive,
+            Liveness::Gone => {
+                self.rounds[j].clear();
+                self.liveness[j] = Liveness::Gone;
+            }
+            Liveness::Unknown => {}
+        }
         Some(before)
     }
 
@@ -250,7 +253,7 @@ mod tests {
     fn exact_gather_uses_only_the_round_and_bounds_the_rest() {
         let mut h = Heard::new(0, 4, None);
         for j in 1..4 {
-            h.set_liveness(j, true);
+            h.set_liveness(j, Liveness::Alive);
         }
         h.store(state(1, 5, 0.6, 0.5));
         h.store(state(2, 4, 0.9, 0.5)); // one round old: at least 0.4 - 0.01 away
@@ -259,7 +262,7 @@ mod tests {
         assert!(!g.complete);
         // Robot 3 was never heard from: bound 0.
         assert_eq!(g.unseen_distance, 0.0);
-        h.set_liveness(3, false);
+        h.set_liveness(3, Liveness::Gone);
         let g = h.gather(5, Point::new(0.5, 0.5), Gather::Exact, 0.01);
         assert!((g.unseen_distance - 0.39).abs() < 1e-15);
         assert_eq!(g.missing.len(), 1);
@@ -276,7 +279,7 @@ mod tests {
     #[test]
     fn latest_gather_ages_states() {
         let mut h = Heard::new(0, 2, None);
-        h.set_liveness(1, true);
+        h.set_liveness(1, Liveness::Alive);
         h.store(state(1, 2, 0.9, 0.5));
         let fresh = h.gather(4, Point::new(0.5, 0.5), Gather::Latest { max_age: 2 }, 0.01);
         assert_eq!(fresh.candidates.len(), 1);

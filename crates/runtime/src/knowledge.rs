@@ -6,7 +6,7 @@
 
 use crate::RuntimeError;
 use ladybug_adaptation::{AdaptationGains, AdaptiveIntegrator};
-use ladybug_control::{BasisNetwork, Integrator, SensoryFunction};
+use ladybug_control::{BasisNetwork, Integrator, SensoryFunction, StepBound};
 use ladybug_geometry::{ConvexPolygon, Point};
 use ladybug_quadrature::Rule;
 use ladybug_simulator::{Density, Prepared};
@@ -46,8 +46,9 @@ pub enum RobotLaw {
         sensor: Sensor,
         /// Semi-implicit (the built-ins) or explicit Euler.
         semi_implicit: bool,
-        /// Skip the explicit step's stiffness check (the scenario's `allow-unstable`).
-        allow_unstable: bool,
+        /// Whether the explicit step checks its stiffness bound first
+        /// ([`StepBound::Unchecked`]: the scenario's `allow-unstable`).
+        step_bound: StepBound,
     },
 }
 
@@ -119,7 +120,7 @@ impl RobotKnowledge {
                         truth: p.density.clone(),
                     },
                     semi_implicit,
-                    allow_unstable: it.allow_unstable,
+                    step_bound: it.step_bound(),
                 }
             }
         };

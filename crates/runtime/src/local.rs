@@ -5,7 +5,7 @@
 use crate::node::{Attempt, NodeOptions, RobotNode};
 use crate::payload::{StateMsg, TelemetryMsg};
 use crate::shim::Shim;
-use crate::{Mode, RobotKnowledge, RuntimeError};
+use crate::{Liveness, Mode, RobotKnowledge, RuntimeError};
 use ladybug_simulator::Prepared;
 use std::time::{Duration, Instant};
 
@@ -51,7 +51,7 @@ pub fn run_local(
         .collect();
     for node in &mut nodes {
         for j in 0..n {
-            node.liveliness(j, true, 0);
+            node.liveliness(j, Liveness::Alive, 0);
         }
     }
     let mut out = vec![Vec::new(); n];

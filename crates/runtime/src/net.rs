@@ -17,7 +17,7 @@ use crate::observer::{EventKind, Observation, Observed, SwarmEvent, SwarmSetting
 use crate::payload::{StartMsg, StateMsg, TelemetryMsg};
 use crate::shim::Shim;
 use crate::supervisor::{ChildState, Supervisor};
-use crate::{Mode, RobotKnowledge, RuntimeError, wall_ns};
+use crate::{Liveness, Mode, RobotKnowledge, RuntimeError, wall_ns};
 use ladybug_simulator::Prepared;
 use std::process::Command;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -348,7 +348,14 @@ impl Robot<'_> {
                 }
                 Ok(false)
             }
-            Event::Alive(j, alive) => Ok(self.node.liveliness(j, alive, wall_ns())),
+            Event::Alive(j, alive) => {
+                let now = if alive {
+                    Liveness::Alive
+                } else {
+                    Liveness::Gone
+                };
+                Ok(self.node.liveliness(j, now, wall_ns()))
+            }
             Event::Query(q) => {
                 let round = q
                     .parameters()

@@ -144,11 +144,12 @@ impl RobotNode {
         self.heard.store(msg)
     }
 
-    /// A liveliness change of robot j at wall time `wall_ns`. Returns true when j is newly
-    /// gone (a death or a freeze noticed).
-    pub fn liveliness(&mut self, j: usize, alive: bool, wall_ns: u64) -> bool {
-        let before = self.heard.set_liveness(j, alive);
-        let newly_gone = !alive && matches!(before, Some(Liveness::Alive | Liveness::Unknown));
+    /// A liveliness change of robot j to `now` at wall time `wall_ns`. Returns true when
+    /// j is newly gone (a death or a freeze noticed).
+    pub fn liveliness(&mut self, j: usize, now: Liveness, wall_ns: u64) -> bool {
+        let before = self.heard.set_liveness(j, now);
+        let newly_gone =
+            now == Liveness::Gone && matches!(before, Some(Liveness::Alive | Liveness::Unknown));
         if newly_gone {
             self.notices.push(Notice {
                 robot: j,
@@ -214,16 +215,15 @@ impl RobotNode {
             Ok(cell) => {
                 let nb: Vec<(usize, &[f64])> =
                     g.a_hats.iter().map(|(j, a)| (*j, a.as_slice())).collect();
-                let stepped = adapter::step(
-                    &self.know,
-                    self.time,
-                    self.position,
-                    self.learner.as_ref(),
-                    &cell,
-                    &g.candidates,
-                    &nb,
-                )
-                .map_err(|e| fail(self.round, e))?;
+                let input = adapter::StepInput {
+                    time: self.time,
+                    position: self.position,
+                    learner: self.learner.as_ref(),
+                    cell: &cell,
+                    candidates: &g.candidates,
+                    neighbours: &nb,
+                };
+                let stepped = adapter::step(&self.know, &input).map_err(|e| fail(self.round, e))?;
                 Some((cell.polygon().area(), stepped))
             }
             Err(e) => match adapter::uncertified_radius(&e) {

@@ -262,17 +262,16 @@ pub fn run_with(p: &Prepared, mut options: RunOptions<'_>) -> Result<RunOutput, 
     };
     let (records, trajectory, final_positions) = match &p.adaptive {
         None => {
-            let mut sim = NonAdaptiveSimulation::new(
-                p.region.clone(),
-                &p.positions,
-                p.density.clone(),
-                p.rule,
-                p.law.clone(),
-                p.integrator,
-                it.dt,
-                it.allow_unstable,
-            )
-            .map_err(start_error)?;
+            let mut sim = NonAdaptiveSimulation::builder(&p.positions)
+                .region(p.region.clone())
+                .density(p.density.clone())
+                .rule(p.rule)
+                .law(p.law.clone())
+                .integrator(p.integrator)
+                .dt(it.dt)
+                .step_bound(it.step_bound())
+                .build()
+                .map_err(start_error)?;
             let every = it.record_every;
             drive(
                 &mut sim,
@@ -287,20 +286,18 @@ pub fn run_with(p: &Prepared, mut options: RunOptions<'_>) -> Result<RunOutput, 
             let Density::Basis(truth) = &p.density else {
                 unreachable!("prepare() requires a basis density for adaptive runs")
             };
-            let mut sim = AdaptiveSimulation::new(
-                p.region.clone(),
-                &p.positions,
-                truth.clone(),
-                a.parameters.clone(),
-                a.basis.clone(),
-                a.gains.clone(),
-                p.law.clone(),
-                p.rule,
-                a.method,
-                it.dt,
-                it.allow_unstable,
-            )
-            .map_err(start_error)?;
+            let mut sim = AdaptiveSimulation::builder(&p.positions)
+                .region(p.region.clone())
+                .sensory_function(truth.clone(), a.parameters.clone())
+                .basis(a.basis.clone())
+                .gains(a.gains.clone())
+                .law(p.law.clone())
+                .rule(p.rule)
+                .integrator(a.method)
+                .dt(it.dt)
+                .step_bound(it.step_bound())
+                .build()
+                .map_err(start_error)?;
             let every = it.record_every;
             drive(
                 &mut sim,
@@ -394,17 +391,15 @@ mod tests {
             let p = prepared("nonadaptive-ladybug", kind);
             let fresh = |x: &[f64]| {
                 let at: Vec<Point> = x.chunks_exact(2).map(|c| Point::new(c[0], c[1])).collect();
-                NonAdaptiveSimulation::new(
-                    p.region.clone(),
-                    &at,
-                    p.density.clone(),
-                    p.rule,
-                    p.law.clone(),
-                    p.integrator,
-                    p.scenario.integrator.dt,
-                    false,
-                )
-                .unwrap()
+                NonAdaptiveSimulation::builder(&at)
+                    .region(p.region.clone())
+                    .density(p.density.clone())
+                    .rule(p.rule)
+                    .law(p.law.clone())
+                    .integrator(p.integrator)
+                    .dt(p.scenario.integrator.dt)
+                    .build()
+                    .unwrap()
             };
             let mut a = fresh(
                 &p.positions
@@ -431,20 +426,17 @@ mod tests {
                 unreachable!()
             };
             let fresh = || {
-                AdaptiveSimulation::new(
-                    p.region.clone(),
-                    &p.positions,
-                    truth.clone(),
-                    ad.parameters.clone(),
-                    ad.basis.clone(),
-                    ad.gains.clone(),
-                    p.law.clone(),
-                    p.rule,
-                    ad.method,
-                    p.scenario.integrator.dt,
-                    false,
-                )
-                .unwrap()
+                AdaptiveSimulation::builder(&p.positions)
+                    .region(p.region.clone())
+                    .sensory_function(truth.clone(), ad.parameters.clone())
+                    .basis(ad.basis.clone())
+                    .gains(ad.gains.clone())
+                    .law(p.law.clone())
+                    .rule(p.rule)
+                    .integrator(ad.method)
+                    .dt(p.scenario.integrator.dt)
+                    .build()
+                    .unwrap()
             };
             let mut a = fresh();
             for _ in 0..4 {

@@ -2,17 +2,20 @@
 //!
 //! - `system`: the network as a [`ladybug_control::Dynamics`] (every robot's rates, in
 //!   parallel, and the discrete projection);
+//! - `builder`: a run's parameters by name, with the paper's defaults;
 //! - `simulation`: a validated run and its stepping;
 //! - `semi_implicit`: the semi-implicit step's per-robot solve;
 //! - `metrics`: `V`, `H`, the errors and the persistency of excitation.
 
 use ladybug_control::Integrator;
 
+mod builder;
 mod metrics;
 mod semi_implicit;
 mod simulation;
 mod system;
 
+pub use builder::AdaptiveBuilder;
 pub use metrics::AdaptiveMetrics;
 pub use simulation::AdaptiveSimulation;
 pub use system::AdaptiveSystem;

@@ -1,20 +1,19 @@
 //! A validated adaptive run and its stepping.
 
-use super::{AdaptiveIntegrator, AdaptiveSystem};
+use super::{AdaptiveBuilder, AdaptiveIntegrator, AdaptiveSystem};
 use crate::AdaptationGains;
 use crate::robot::{LearnerView, block_len, compact_len, packed_len};
 use ladybug_control::{
-    BasisNetwork, ControlError, Dynamics, Integrator, LadybugLaw, SensoryFunction, Stepper,
+    BasisNetwork, ControlError, Dynamics, Integrator, SensoryFunction, StepBound, Stepper,
 };
-use ladybug_geometry::{ConvexPolygon, Point, VoronoiPartition};
-use ladybug_quadrature::Rule;
+use ladybug_geometry::{Point, VoronoiPartition};
 use nalgebra::SymmetricEigen;
 
-/// A validated adaptive run.
+/// A validated adaptive run. Set one up with [`AdaptiveSimulation::builder`].
 pub struct AdaptiveSimulation<S: SensoryFunction> {
     pub(super) sys: AdaptiveSystem<S>,
     pub(super) method: AdaptiveIntegrator,
-    pub(super) allow_unstable: bool,
+    pub(super) step_bound: StepBound,
     pub(super) stepper: Stepper,
     pub(super) state: Vec<f64>,
     pub(super) scratch: Vec<f64>,
@@ -36,27 +35,29 @@ pub struct AdaptiveSimulation<S: SensoryFunction> {
 }
 
 impl<S: SensoryFunction> AdaptiveSimulation<S> {
-    /// Set up a run: robots at `positions`, every `â_i = a_min`, `Λ_i = 0`, `λ_i = 0`
-    /// (the paper's initial conditions), truth `truth` with true parameters
-    /// `truth_parameters` (used for the metrics only, never by the robots).
-    ///
-    /// # Errors
-    /// [`ControlError::LengthMismatch`], [`ControlError::NotPositive`],
-    /// [`ControlError::StepTooLarge`] (unless `allow_unstable`), [`ControlError::Geometry`].
-    #[allow(clippy::too_many_arguments)]
-    pub fn new(
-        region: ConvexPolygon,
-        positions: &[Point],
-        truth: S,
-        truth_parameters: Vec<f64>,
-        basis: BasisNetwork,
-        gains: AdaptationGains,
-        law: LadybugLaw,
-        rule: Rule,
-        method: AdaptiveIntegrator,
-        dt: f64,
-        allow_unstable: bool,
-    ) -> Result<Self, ControlError> {
+    /// Set up a run ([`AdaptiveBuilder::build`]): robots at `positions`, every
+    /// `â_i = a_min`, `Λ_i = 0`, `λ_i = 0` (the paper's initial conditions), truth `truth`
+    /// with true parameters `truth_parameters` (used for the metrics only, never by the
+    /// robots).
+    pub(super) fn start(setup: AdaptiveBuilder<S>) -> Result<Self, ControlError> {
+        let AdaptiveBuilder {
+            region,
+            positions,
+            truth,
+            truth_parameters,
+            truth_network,
+            basis,
+            gains,
+            k,
+            exploration,
+            rule,
+            method,
+            dt,
+            step_bound,
+        } = setup;
+        let basis = basis.or(truth_network).unwrap_or_else(BasisNetwork::paper);
+        let gains = gains.unwrap_or_else(|| AdaptationGains::paper(basis.len()));
+        let law = exploration.law(k, positions.len())?;
         let m = basis.len();
         let n = positions.len();
         if law.exploration_gains().len() != n {
@@ -85,10 +86,10 @@ impl<S: SensoryFunction> AdaptiveSimulation<S> {
             AdaptiveIntegrator::SemiImplicitEuler => Integrator::Euler,
             AdaptiveIntegrator::Explicit(i) => i,
         };
-        integrator.check_step(dt, law.k(), law.max_exploration(), allow_unstable)?;
+        integrator.check_step(dt, law.k(), law.max_exploration(), step_bound)?;
         let b = block_len(m);
         let mut state = vec![0.0; n * b];
-        for (blk, p) in state.chunks_exact_mut(b).zip(positions) {
+        for (blk, p) in state.chunks_exact_mut(b).zip(&positions) {
             blk[0] = p.x;
             blk[1] = p.y;
             blk[2..2 + m].fill(gains.a_min());
@@ -115,7 +116,7 @@ impl<S: SensoryFunction> AdaptiveSimulation<S> {
             sys,
             inv_gain,
             method,
-            allow_unstable,
+            step_bound,
             stepper: Stepper::new(integrator),
             scratch: Vec::new(),
             state,
@@ -137,7 +138,7 @@ impl<S: SensoryFunction> AdaptiveSimulation<S> {
     pub fn step(&mut self) -> Result<(), ControlError> {
         match self.method {
             AdaptiveIntegrator::Explicit(_) => {
-                if !self.allow_unstable {
+                if self.step_bound == StepBound::Checked {
                     self.check_stiffness()?;
                 }
                 // Step a copy in the reused scratch buffer (no allocation once warm),

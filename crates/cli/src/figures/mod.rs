@@ -183,8 +183,18 @@ pub fn configuration(
     )
 }
 
+/// The y axis of a [`time_series`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum YAxis {
+    /// Linear.
+    Linear,
+    /// Logarithmic (non-positive values are skipped).
+    Log,
+}
+
 /// Fig. 4/5/7/8/9 style: time series of several runs on common axes, with a legend.
-/// `series`: (label, points (t, value)). `log_y`: logarithmic y axis (skip non-positive values then).
+/// `series`: (label, points (t, value)). `y_axis`: linear, or logarithmic (skip non-positive
+/// values then).
 ///
 /// Points with a non-finite time or value (and, on a log axis, non-positive values) are skipped and
 /// break the line. A lone point is drawn as a dot. Constant values get a padded y range. If a log
@@ -195,9 +205,10 @@ pub fn time_series(
     title: &str,
     y_label: &str,
     series: &[(String, Vec<(f64, f64)>)],
-    log_y: bool,
+    y_axis: YAxis,
     formats: Formats,
 ) -> Result<Figure, FigureError> {
+    let log_y = y_axis == YAxis::Log;
     render(
         &TimeSeriesScene {
             title,

@@ -18,7 +18,8 @@ fn time_series(
     series: &[Series],
     log_y: bool,
 ) -> Result<Figure, FigureError> {
-    super::time_series(title, y_label, series, log_y, Formats::All)
+    let y_axis = if log_y { YAxis::Log } else { YAxis::Linear };
+    super::time_series(title, y_label, series, y_axis, Formats::All)
 }
 
 /// A labelled time series, as `time_series` takes it.

@@ -8,8 +8,18 @@ use ladybug_geometry::{ConvexPolygon, Point};
 use ladybug_quadrature::simd::{self, Simd, WithSimd};
 use ladybug_quadrature::{BATCH, DensityScale, GaussianTerm, PointBatch};
 
+/// Whether the first component of a [`BasisNetwork`] is the constant function 1 (the
+/// paper's `K = [1 K(2) … K(10)]ᵀ`, sec. IV-B, has it: "9 Gaussians and a constant offset").
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ConstantTerm {
+    /// `K(q) = [1, G_1(q), …]ᵀ`.
+    Included,
+    /// `K(q) = [G_1(q), …]ᵀ`.
+    Omitted,
+}
+
 /// The basis-function vector `K(q)` of the matching condition `φ(q) = K(q)ᵀ a` (eq. 12):
-/// an optional constant `1` followed by Gaussians `1/(σ_j √(2π)) exp(−‖q − μ_j‖²/(2σ_j²))`
+/// an optional constant `1` ([`ConstantTerm`]) followed by Gaussians `1/(σ_j √(2π)) exp(−‖q − μ_j‖²/(2σ_j²))`
 /// (eq. 35). `m` = number of components.
 #[derive(Debug, Clone, PartialEq)]
 pub struct BasisNetwork {
@@ -70,12 +80,14 @@ impl Axes {
 }
 
 impl BasisNetwork {
-    /// Basis functions at the given centres with the given widths (weights are ignored).
+    /// Basis functions at the given centres `μ_j` with the given widths `σ_j` (eq. 35),
+    /// after the constant 1 if `constant` is [`ConstantTerm::Included`].
     ///
     /// # Errors
     /// [`ControlError::InvalidParameter`] for a non-finite centre or a non-positive σ;
     /// a network with no component at all is rejected too.
-    pub fn new(constant: bool, centres: &[(Point, f64)]) -> Result<Self, ControlError> {
+    pub fn new(constant: ConstantTerm, centres: &[(Point, f64)]) -> Result<Self, ControlError> {
+        let constant = constant == ConstantTerm::Included;
         let gaussians: Vec<Gaussian> = centres
             .iter()
             .map(|&(mean, sigma)| Gaussian {
@@ -103,8 +115,9 @@ impl BasisNetwork {
     }
 
     /// Gaussians of width `sigma` centred in the cells of an `nx × ny` grid over the
-    /// region's bounding box (the paper's sec. IV-B: a 3 × 3 grid over the unit square,
-    /// σ = 0.18, with the constant term: m = 10).
+    /// region's bounding box, row by row from the lower left, after the constant 1 if
+    /// `constant` is [`ConstantTerm::Included`] (the paper's sec. IV-B: a 3 × 3 grid over
+    /// the unit square, σ = 0.18, with the constant term: m = 10).
     ///
     /// # Errors
     /// As [`BasisNetwork::new`]; `nx` or `ny` zero is rejected.
@@ -113,7 +126,7 @@ impl BasisNetwork {
         nx: usize,
         ny: usize,
         sigma: f64,
-        constant: bool,
+        constant: ConstantTerm,
     ) -> Result<Self, ControlError> {
         if nx == 0 || ny == 0 {
             return Err(ControlError::InvalidParameter {
@@ -141,8 +154,14 @@ impl BasisNetwork {
     /// The paper's network (sec. IV-B): constant term plus a 3 × 3 grid of σ = 0.18
     /// Gaussians over the unit square, m = 10.
     pub fn paper() -> Self {
-        Self::grid(&ConvexPolygon::unit_square(), 3, 3, 0.18, true)
-            .expect("the paper's network is valid")
+        Self::grid(
+            &ConvexPolygon::unit_square(),
+            3,
+            3,
+            0.18,
+            ConstantTerm::Included,
+        )
+        .expect("the paper's network is valid")
     }
 
     /// m, the number of basis functions.
@@ -382,6 +401,19 @@ pub struct BasisDensity {
 }
 
 impl BasisDensity {
+    /// The paper's true sensory function (sec. IV-B): [`BasisNetwork::paper`] (eq. 35)
+    /// with `a = [a_min, 100, a_min, …, a_min, 100]`, `a_min = 0.1`, so that only the
+    /// lower-left and upper-right Gaussians weigh ("a bimodal distribution essentially
+    /// identical to the one used previously", eq. 11).
+    pub fn paper() -> Self {
+        let mut a = vec![0.1; 10];
+        a[1] = 100.0;
+        a[9] = 100.0;
+        BasisNetwork::paper()
+            .with_parameters(a, 0.1)
+            .expect("the paper's parameters are valid")
+    }
+
     /// The basis network K.
     pub fn network(&self) -> &BasisNetwork {
         &self.network

@@ -12,7 +12,7 @@ use std::f64::consts::PI;
 mod basis;
 mod gaussian;
 
-pub use basis::{BasisDensity, BasisNetwork};
+pub use basis::{BasisDensity, BasisNetwork, ConstantTerm};
 pub use gaussian::{Gaussian, GaussianMixture};
 
 /// The per-cell cut-off of the batched evaluations, in widths σ: a Gaussian (or, for a

@@ -116,14 +116,11 @@ impl CellWorkspace {
     pub(super) fn cut(&mut self, p: Point, q: Point, j: usize, merge: f64) {
         let plane = HalfPlane::bisector(p, q);
         if clip_convex(
-            &self.vertices,
-            &self.sources,
-            &plane,
-            EdgeSource::Generator(j),
+            (&self.vertices, &self.sources),
+            (&plane, EdgeSource::Generator(j)),
             merge,
             &mut self.values,
-            &mut self.tmp_vertices,
-            &mut self.tmp_sources,
+            (&mut self.tmp_vertices, &mut self.tmp_sources),
         ) {
             std::mem::swap(&mut self.vertices, &mut self.tmp_vertices);
             std::mem::swap(&mut self.sources, &mut self.tmp_sources);
@@ -134,14 +131,11 @@ impl CellWorkspace {
     /// Clip the cell so far by `plane`, labelling the new edge `label`.
     pub(super) fn clip_by(&mut self, plane: &HalfPlane, label: EdgeSource, merge: f64) {
         if clip_convex(
-            &self.vertices,
-            &self.sources,
-            plane,
-            label,
+            (&self.vertices, &self.sources),
+            (plane, label),
             merge,
             &mut self.values,
-            &mut self.tmp_vertices,
-            &mut self.tmp_sources,
+            (&mut self.tmp_vertices, &mut self.tmp_sources),
         ) {
             std::mem::swap(&mut self.vertices, &mut self.tmp_vertices);
             std::mem::swap(&mut self.sources, &mut self.tmp_sources);

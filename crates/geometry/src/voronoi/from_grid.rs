@@ -4,6 +4,15 @@
 use super::partition::VoronoiPartition;
 use crate::{ConvexPolygon, GeometryError, Point};
 
+/// What a grid query looks for: the sites nearer to `p` than `limit2.sqrt()`, except
+/// site `skip` (the cell's own generator).
+#[derive(Debug, Clone, Copy)]
+struct Query {
+    p: Point,
+    limit2: f64,
+    skip: usize,
+}
+
 /// Uniform bucket grid over the region's bounding box.
 #[derive(Debug, Default, Clone)]
 pub(super) struct Grid {
@@ -103,20 +112,17 @@ impl Grid {
     }
 
     /// Queue the sites of buckets `x0..=x1` of row `y` (clamped to the grid) that are
-    /// nearer to `p` than `limit2.sqrt()`, except `skip`. A row's buckets are contiguous
-    /// in `items`, so this is one slice.
+    /// nearer to `q.p` than `q.limit2.sqrt()`, except `q.skip`. A row's buckets are
+    /// contiguous in `items`, so this is one slice.
     #[inline]
-    #[allow(clippy::too_many_arguments)]
     fn queue_row(
         &self,
-        p: Point,
-        x0: isize,
-        x1: isize,
+        q: Query,
+        (x0, x1): (isize, isize),
         y: isize,
-        limit2: f64,
-        skip: usize,
         out: &mut Vec<(f64, Point, usize)>,
     ) {
+        let Query { p, limit2, skip } = q;
         if y < 0 || y >= self.ny as isize {
             return;
         }
@@ -145,24 +151,27 @@ impl Grid {
         out: &mut Vec<(f64, Point, usize)>,
     ) {
         let (bx, by, r) = (bx as isize, by as isize, r as isize);
+        let q = Query {
+            p,
+            limit2: f64::INFINITY,
+            skip,
+        };
         for y in by - r..=by + r {
-            self.queue_row(p, bx - r, bx + r, y, f64::INFINITY, skip, out);
+            self.queue_row(q, (bx - r, bx + r), y, out);
         }
     }
 
-    /// Queue the sites of ring `r` (the buckets at Chebyshev distance exactly r) nearer
-    /// than `limit2.sqrt()`, skipping rows and columns that are entirely farther.
-    #[allow(clippy::too_many_arguments)]
+    /// Queue the sites of ring `r` around bucket `(bx, by)` (the buckets at Chebyshev
+    /// distance exactly r) nearer than `q.limit2.sqrt()`, skipping rows and columns that
+    /// are entirely farther.
     fn queue_ring(
         &self,
-        p: Point,
-        bx: usize,
-        by: usize,
+        q: Query,
+        (bx, by): (usize, usize),
         r: usize,
-        limit2: f64,
-        skip: usize,
         out: &mut Vec<(f64, Point, usize)>,
     ) {
+        let Query { p, limit2, .. } = q;
         let (bxi, byi, ri) = (bx as isize, by as isize, r as isize);
         // Distances from p to the ring's four sides (lines), to prune whole sides.
         let left = p.x - (self.origin.x + (bxi - ri) as f64 * self.h + self.h);
@@ -171,17 +180,17 @@ impl Grid {
         let above = self.origin.y + (byi + ri) as f64 * self.h - p.y;
         let near = |d: f64| d <= 0.0 || d * d < limit2;
         if near(below) {
-            self.queue_row(p, bxi - ri, bxi + ri, byi - ri, limit2, skip, out);
+            self.queue_row(q, (bxi - ri, bxi + ri), byi - ri, out);
         }
         if near(above) {
-            self.queue_row(p, bxi - ri, bxi + ri, byi + ri, limit2, skip, out);
+            self.queue_row(q, (bxi - ri, bxi + ri), byi + ri, out);
         }
         for y in byi - ri + 1..=byi + ri - 1 {
             if near(left) {
-                self.queue_row(p, bxi - ri, bxi - ri, y, limit2, skip, out);
+                self.queue_row(q, (bxi - ri, bxi - ri), y, out);
             }
             if near(right) {
-                self.queue_row(p, bxi + ri, bxi + ri, y, limit2, skip, out);
+                self.queue_row(q, (bxi + ri, bxi + ri), y, out);
             }
         }
     }
@@ -216,7 +225,12 @@ impl VoronoiPartition {
             let mut r = 1;
             while grid.unseen_distance(p, bx, by, r) < ws.security_radius() {
                 r += 1;
-                grid.queue_ring(p, bx, by, r, 4.0 * ws.radius2, i, &mut ws.candidates);
+                let q = Query {
+                    p,
+                    limit2: 4.0 * ws.radius2,
+                    skip: i,
+                };
+                grid.queue_ring(q, (bx, by), r, &mut ws.candidates);
                 ws.clip_candidates(i, p, coincident, merge)?;
             }
             block.push_workspace_cell(i, edge_tol, false);

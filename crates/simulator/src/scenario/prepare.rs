@@ -8,7 +8,7 @@ use super::{
 use crate::ScenarioError;
 use ladybug_adaptation::{AdaptationGains, AdaptiveIntegrator, DataWeight};
 use ladybug_control::{
-    BasisNetwork, Gaussian, GaussianMixture, Integrator, LadybugLaw, SensoryFunction,
+    BasisNetwork, ConstantTerm, Gaussian, GaussianMixture, Integrator, LadybugLaw, SensoryFunction,
 };
 use ladybug_geometry::{ConvexPolygon, GeometryError, Point, VoronoiPartition};
 use ladybug_quadrature::{DEFAULT_TOLERANCE, Rule};
@@ -137,7 +137,7 @@ impl DensitySpec {
                                 "at least [1, 1]",
                             ));
                         }
-                        BasisNetwork::grid(region, *nx, *ny, *sigma, *constant)
+                        BasisNetwork::grid(region, *nx, *ny, *sigma, constant_term(*constant))
                     }
                     (None, Some(c)) => {
                         let cs = c
@@ -147,7 +147,7 @@ impl DensitySpec {
                                 finite_pair(format!("density.centres[{i}]"), p).map(|p| (p, *sigma))
                             })
                             .collect::<Result<Vec<_>, _>>()?;
-                        BasisNetwork::new(*constant, &cs)
+                        BasisNetwork::new(constant_term(*constant), &cs)
                     }
                     _ => {
                         return Err(invalid(
@@ -246,7 +246,7 @@ impl Scenario {
             IntegratorKind::Rk4 => Integrator::Rk4,
         };
         integrator
-            .check_step(it.dt, c.k, c.f, it.allow_unstable)
+            .check_step(it.dt, c.k, c.f, it.step_bound())
             .map_err(|e| invalid("integrator.dt", it.dt, match e {
                 ladybug_control::ControlError::StepTooLarge { reason: "dt k <= 1 keeps every robot in Q", .. } => {
                     "dt k <= 1 (keeps every robot in Q); set allow-unstable = true to override"
@@ -432,5 +432,14 @@ impl Scenario {
             )),
             Err(e) => Err(invalid("robots", e, "valid positions")),
         }
+    }
+}
+
+/// The file's `constant = true | false` as the library's [`ConstantTerm`].
+fn constant_term(constant: bool) -> ConstantTerm {
+    if constant {
+        ConstantTerm::Included
+    } else {
+        ConstantTerm::Omitted
     }
 }

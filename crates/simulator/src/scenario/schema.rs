@@ -3,6 +3,7 @@
 //! is in `prepare`.
 
 use crate::ScenarioError;
+use ladybug_control::StepBound;
 use serde::{Deserialize, Serialize};
 
 /// A whole scenario: region, robots, density, controller, optional adaptation,
@@ -179,6 +180,18 @@ pub struct IntegratorSpec {
 
 fn one() -> usize {
     1
+}
+
+impl IntegratorSpec {
+    /// `allow-unstable` as the library's [`StepBound`]: `false` (the default) is
+    /// [`StepBound::Checked`], `true` the explicit override [`StepBound::Unchecked`].
+    pub fn step_bound(&self) -> StepBound {
+        if self.allow_unstable {
+            StepBound::Unchecked
+        } else {
+            StepBound::Checked
+        }
+    }
 }
 
 /// The integrator's name.

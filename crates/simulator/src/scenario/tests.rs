@@ -3,7 +3,7 @@
 
 use super::{Density, Scenario};
 use crate::{BUILTIN_NAMES, ScenarioError, builtin};
-use ladybug_control::{BasisNetwork, Gaussian, GaussianMixture, SensoryFunction};
+use ladybug_control::{BasisNetwork, ConstantTerm, Gaussian, GaussianMixture, SensoryFunction};
 use ladybug_geometry::Point;
 use ladybug_quadrature::{BATCH, PointBatch};
 
@@ -102,7 +102,7 @@ fn every_density_is_batched_and_agrees_with_value() {
         GaussianMixture::new(0.0, vec![g(0.05, 0.05, 0.1, 1.0), g(0.5, 0.5, 0.065, 1e12)]).unwrap();
     // Far in x only (0.8 > 8σ = 0.72 from the box), near in y.
     let basis = BasisNetwork::new(
-        true,
+        ConstantTerm::Included,
         &[(Point::new(0.05, 0.05), 0.1), (Point::new(0.9, 0.05), 0.09)],
     )
     .unwrap()
