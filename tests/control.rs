@@ -352,7 +352,7 @@ fn simulation_rejects_bad_input() {
     let q = ConvexPolygon::unit_square();
     let law = LadybugLaw::basic(1.0, 2).unwrap();
     let mk = |p: &[Point], law: LadybugLaw, dt: f64| {
-        NonAdaptiveSimulation::builder(&p)
+        NonAdaptiveSimulation::builder(p)
             .region(q.clone())
             .law(law)
             .dt(dt)
