@@ -69,3 +69,60 @@ pub fn simd_level_from_env() -> SimdLevel {
     }
     simd::active_level()
 }
+
+/// The built-in scenario `name` as `ladybug run NAME --robots n --dt 0.01` prepares it,
+/// for `steps` steps: what the product benches run.
+pub fn prepared(name: &str, n: usize, steps: usize) -> ladybug_simulator::Prepared {
+    let args = ladybug_cli::run::RunArgs {
+        scenario: name.into(),
+        robots: Some(n),
+        dt: Some(0.01),
+        duration: Some(steps as f64 * 0.01),
+        ..ladybug_cli::run::RunArgs::default()
+    };
+    ladybug_cli::run::prepare(&args)
+        .expect("a valid built-in")
+        .0
+}
+
+/// The library simulation of a prepared scenario (same region, start, density, law, rule,
+/// integrator, dt and step bound as the program's), as one step to call: the product
+/// benches' "library step" beside the whole run.
+pub fn library_stepper(p: &ladybug_simulator::Prepared) -> Box<dyn FnMut()> {
+    use ladybug_adaptation::AdaptiveSimulation;
+    use ladybug_control::NonAdaptiveSimulation;
+    let it = &p.scenario.integrator;
+    match &p.adaptive {
+        None => {
+            let mut sim = NonAdaptiveSimulation::builder(&p.positions)
+                .region(p.region.clone())
+                .density(p.density.clone())
+                .rule(p.rule)
+                .law(p.law.clone())
+                .integrator(p.integrator)
+                .dt(it.dt)
+                .step_bound(it.step_bound())
+                .build()
+                .expect("valid");
+            Box::new(move || sim.step().expect("step"))
+        }
+        Some(a) => {
+            let ladybug_simulator::Density::Basis(truth) = &p.density else {
+                unreachable!("adaptive scenarios have a basis density")
+            };
+            let mut sim = AdaptiveSimulation::builder(&p.positions)
+                .region(p.region.clone())
+                .sensory_function(truth.clone(), a.parameters.clone())
+                .basis(a.basis.clone())
+                .gains(a.gains.clone())
+                .law(p.law.clone())
+                .rule(p.rule)
+                .integrator(a.method)
+                .dt(it.dt)
+                .step_bound(it.step_bound())
+                .build()
+                .expect("valid");
+            Box::new(move || sim.step().expect("step"))
+        }
+    }
+}

@@ -18,11 +18,11 @@
 //! `product_overhead` example measures the per-step difference there, in one process.
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use ladybug_adaptation::AdaptiveSimulation;
+use ladybug_benches::{library_stepper, prepared};
 use ladybug_cli::figures::Formats;
-use ladybug_cli::run::{RunArgs, prepare, run_one};
-use ladybug_control::NonAdaptiveSimulation;
-use ladybug_simulator::{Density, Prepared};
+use ladybug_cli::progress::Progress;
+use ladybug_cli::run::run_one;
+use ladybug_simulator::Prepared;
 
 /// Robots.
 const SIZES: [usize; 3] = [10, 1_000, 10_000];
@@ -38,59 +38,13 @@ fn steps(n: usize) -> usize {
     if n <= 10 { 100 } else { 10 }
 }
 
-fn prepared(name: &str, n: usize, steps: usize) -> Prepared {
-    let args = RunArgs {
-        scenario: name.into(),
-        robots: Some(n),
-        dt: Some(0.01),
-        duration: Some(steps as f64 * 0.01),
-        ..RunArgs::default()
-    };
-    prepare(&args).expect("a valid built-in").0
-}
-
 /// One library step of the prepared scenario, in a loop criterion times.
 fn library_step(
     c: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>,
     p: &Prepared,
 ) {
-    let it = &p.scenario.integrator;
-    match &p.adaptive {
-        None => {
-            let mut sim = NonAdaptiveSimulation::new(
-                p.region.clone(),
-                &p.positions,
-                p.density.clone(),
-                p.rule,
-                p.law.clone(),
-                p.integrator,
-                it.dt,
-                it.allow_unstable,
-            )
-            .expect("valid");
-            c.bench_function("step", |b| b.iter(|| sim.step().expect("step")));
-        }
-        Some(a) => {
-            let Density::Basis(truth) = &p.density else {
-                unreachable!("adaptive scenarios have a basis density")
-            };
-            let mut sim = AdaptiveSimulation::new(
-                p.region.clone(),
-                &p.positions,
-                truth.clone(),
-                a.parameters.clone(),
-                a.basis.clone(),
-                a.gains.clone(),
-                p.law.clone(),
-                p.rule,
-                a.method,
-                it.dt,
-                it.allow_unstable,
-            )
-            .expect("valid");
-            c.bench_function("step", |b| b.iter(|| sim.step().expect("step")));
-        }
-    }
+    let mut step = library_stepper(p);
+    c.bench_function("step", |b| b.iter(&mut step));
 }
 
 fn product(c: &mut Criterion) {
@@ -111,7 +65,7 @@ fn product(c: &mut Criterion) {
                 let p = prepared(name, n, steps);
                 let out = dir.path().join(&id);
                 group.bench_function(id, |b| {
-                    b.iter(|| run_one(&p, &out, formats, false).expect("the run"))
+                    b.iter(|| run_one(&p, &out, formats, Progress::Hidden).expect("the run"))
                 });
             }
             library_step(&mut group, &prepared(name, n, s));

@@ -17,64 +17,17 @@
 //! simulation's setup and S steps. Counted at S and at 2S, the difference over S is the
 //! cost per step of each, setup cancelling.
 
-use ladybug_adaptation::AdaptiveSimulation;
+use ladybug_benches::{library_stepper, prepared};
 use ladybug_cli::figures::Formats;
-use ladybug_cli::run::{RunArgs, prepare, run_one};
-use ladybug_control::NonAdaptiveSimulation;
-use ladybug_simulator::{Density, Prepared};
+use ladybug_cli::progress::Progress;
+use ladybug_cli::run::run_one;
+use ladybug_simulator::Prepared;
 use std::time::Instant;
-
-fn prepared(name: &str, n: usize, steps: usize) -> Prepared {
-    let args = RunArgs {
-        scenario: name.into(),
-        robots: Some(n),
-        dt: Some(0.01),
-        duration: Some(steps as f64 * 0.01),
-        ..RunArgs::default()
-    };
-    prepare(&args).expect("a valid built-in").0
-}
 
 /// Build the library simulation of `p` and take `steps` steps; returns the time of the
 /// steps after the first (the first warms the buffers up).
 fn library_steps(p: &Prepared, steps: usize) -> f64 {
-    let it = &p.scenario.integrator;
-    let mut step: Box<dyn FnMut()> = match &p.adaptive {
-        None => {
-            let mut sim = NonAdaptiveSimulation::new(
-                p.region.clone(),
-                &p.positions,
-                p.density.clone(),
-                p.rule,
-                p.law.clone(),
-                p.integrator,
-                it.dt,
-                it.allow_unstable,
-            )
-            .expect("valid");
-            Box::new(move || sim.step().expect("step"))
-        }
-        Some(a) => {
-            let Density::Basis(truth) = &p.density else {
-                unreachable!("adaptive scenarios have a basis density")
-            };
-            let mut sim = AdaptiveSimulation::new(
-                p.region.clone(),
-                &p.positions,
-                truth.clone(),
-                a.parameters.clone(),
-                a.basis.clone(),
-                a.gains.clone(),
-                p.law.clone(),
-                p.rule,
-                a.method,
-                it.dt,
-                it.allow_unstable,
-            )
-            .expect("valid");
-            Box::new(move || sim.step().expect("step"))
-        }
-    };
+    let mut step = library_stepper(p);
     step();
     let t = Instant::now();
     for _ in 1..steps {
@@ -101,7 +54,7 @@ fn main() {
     let (short, long) = (prepared(name, n, s), prepared(name, n, 2 * s));
     let whole = |p: &Prepared| {
         let t = Instant::now();
-        run_one(p, dir.path(), Formats::None, false).expect("the run");
+        run_one(p, dir.path(), Formats::None, Progress::Hidden).expect("the run");
         t.elapsed().as_secs_f64()
     };
     match args.get(4).map(String::as_str) {

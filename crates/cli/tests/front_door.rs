@@ -12,6 +12,7 @@
 
 use ladybug_cli::cells::cells_json;
 use ladybug_cli::figures::Formats;
+use ladybug_cli::progress::Progress;
 use ladybug_cli::run::{IntegratorArg, RunArgs, prepare, run_one};
 use ladybug_cli::{CliError, EXIT_INPUT, EXIT_INTERNAL};
 use ladybug_simulator::{BUILTIN_NAMES, builtin};
@@ -90,7 +91,7 @@ fn check_overrides(args: RunArgs) -> Result<(), TestCaseError> {
             if p.positions.len() <= 200 {
                 it.duration = 2.0 * it.dt;
                 it.record_every = 1;
-                let done = run_one(&p, &out, Formats::None, false).map(|_| ());
+                let done = run_one(&p, &out, Formats::None, Progress::Hidden).map(|_| ());
                 Ok(Some(done))
             } else {
                 Ok(None)

@@ -11,6 +11,15 @@ use numpy::{PyArray1, PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use std::sync::Mutex;
 
+/// Python's `constant=True/False` keyword as the library's [`control::ConstantTerm`].
+fn constant_term(constant: bool) -> control::ConstantTerm {
+    if constant {
+        control::ConstantTerm::Included
+    } else {
+        control::ConstantTerm::Omitted
+    }
+}
+
 fn positive(field: &str, v: f64) -> PyResult<f64> {
     if v.is_finite() && v > 0.0 {
         Ok(v)
@@ -144,7 +153,7 @@ impl BasisNetwork {
         let c = points("centres", centres)?;
         positive("sigma", sigma)?;
         let cs: Vec<(Point, f64)> = c.into_iter().map(|p| (p, sigma)).collect();
-        let inner = control::BasisNetwork::new(constant, &cs)
+        let inner = control::BasisNetwork::new(constant_term(constant), &cs)
             .map_err(|e| error(format!("centres: {e}")))?;
         Ok(Self { inner })
     }
@@ -166,7 +175,8 @@ impl BasisNetwork {
                 "grid = [{nx}, {ny}]: must be at least [1, 1]"
             )));
         }
-        let inner = control::BasisNetwork::grid(&q, nx, ny, sigma, constant).map_err(error)?;
+        let inner = control::BasisNetwork::grid(&q, nx, ny, sigma, constant_term(constant))
+            .map_err(error)?;
         Ok(Self { inner })
     }
 

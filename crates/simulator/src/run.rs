@@ -249,6 +249,48 @@ pub fn run(p: &Prepared, progress: &(dyn Fn(f64) + Sync)) -> Result<RunOutput, S
     )
 }
 
+/// The scenario's simulation at t = 0, the one constructor that [`run_with`] and
+/// [`crate::Session`] share: the known density's [`NonAdaptiveSimulation`] (sec. III) or
+/// the learned density's [`AdaptiveSimulation`] (sec. IV), with the prepared region, start,
+/// law, rule, integrator, step and step bound.
+///
+/// # Errors
+/// The simulation's error at t = 0 (a start outside Q, a step above the stability bound).
+pub(crate) fn start(p: &Prepared) -> Result<Box<dyn Runner>, ladybug_control::ControlError> {
+    let it = &p.scenario.integrator;
+    Ok(match &p.adaptive {
+        None => Box::new(
+            NonAdaptiveSimulation::builder(&p.positions)
+                .region(p.region.clone())
+                .density(p.density.clone())
+                .rule(p.rule)
+                .law(p.law.clone())
+                .integrator(p.integrator)
+                .dt(it.dt)
+                .step_bound(it.step_bound())
+                .build()?,
+        ),
+        Some(a) => {
+            let Density::Basis(truth) = &p.density else {
+                unreachable!("prepare() requires a basis density for adaptive runs")
+            };
+            Box::new(
+                AdaptiveSimulation::builder(&p.positions)
+                    .region(p.region.clone())
+                    .sensory_function(truth.clone(), a.parameters.clone())
+                    .basis(a.basis.clone())
+                    .gains(a.gains.clone())
+                    .law(p.law.clone())
+                    .rule(p.rule)
+                    .integrator(a.method)
+                    .dt(it.dt)
+                    .step_bound(it.step_bound())
+                    .build()?,
+            )
+        }
+    })
+}
+
 /// Run a prepared scenario to its duration as `options` say.
 ///
 /// # Errors
@@ -263,62 +305,18 @@ pub fn run_with(p: &Prepared, mut options: RunOptions<'_>) -> Result<RunOutput, 
         Track::All => (0..n).collect(),
         Track::AtMost(max) => tracked_subset(n, max, p.scenario.robots.seed),
     };
-    let start_error = |e| SimError::Step {
+    let mut sim = start(p).map_err(|e| SimError::Step {
         time: 0.0,
         source: e,
-    };
-    let (records, trajectory, final_positions) = match &p.adaptive {
-        None => {
-            let mut sim = NonAdaptiveSimulation::new(
-                p.region.clone(),
-                &p.positions,
-                p.density.clone(),
-                p.rule,
-                p.law.clone(),
-                p.integrator,
-                it.dt,
-                it.allow_unstable,
-            )
-            .map_err(start_error)?;
-            let every = it.record_every;
-            drive(
-                &mut sim,
-                steps,
-                every,
-                &mut explored,
-                &tracked,
-                &mut options,
-            )?
-        }
-        Some(a) => {
-            let Density::Basis(truth) = &p.density else {
-                unreachable!("prepare() requires a basis density for adaptive runs")
-            };
-            let mut sim = AdaptiveSimulation::new(
-                p.region.clone(),
-                &p.positions,
-                truth.clone(),
-                a.parameters.clone(),
-                a.basis.clone(),
-                a.gains.clone(),
-                p.law.clone(),
-                p.rule,
-                a.method,
-                it.dt,
-                it.allow_unstable,
-            )
-            .map_err(start_error)?;
-            let every = it.record_every;
-            drive(
-                &mut sim,
-                steps,
-                every,
-                &mut explored,
-                &tracked,
-                &mut options,
-            )?
-        }
-    };
+    })?;
+    let (records, trajectory, final_positions) = drive(
+        sim.as_mut(),
+        steps,
+        it.record_every,
+        &mut explored,
+        &tracked,
+        &mut options,
+    )?;
     let cells = VoronoiPartition::new(&p.region, &final_positions).map_err(|e| SimError::Step {
         time: it.duration,
         source: e.into(),
@@ -401,17 +399,15 @@ mod tests {
             let p = prepared("nonadaptive-ladybug", kind);
             let fresh = |x: &[f64]| {
                 let at: Vec<Point> = x.chunks_exact(2).map(|c| Point::new(c[0], c[1])).collect();
-                NonAdaptiveSimulation::new(
-                    p.region.clone(),
-                    &at,
-                    p.density.clone(),
-                    p.rule,
-                    p.law.clone(),
-                    p.integrator,
-                    p.scenario.integrator.dt,
-                    false,
-                )
-                .unwrap()
+                NonAdaptiveSimulation::builder(&at)
+                    .region(p.region.clone())
+                    .density(p.density.clone())
+                    .rule(p.rule)
+                    .law(p.law.clone())
+                    .integrator(p.integrator)
+                    .dt(p.scenario.integrator.dt)
+                    .build()
+                    .unwrap()
             };
             let mut a = fresh(
                 &p.positions
@@ -438,20 +434,17 @@ mod tests {
                 unreachable!()
             };
             let fresh = || {
-                AdaptiveSimulation::new(
-                    p.region.clone(),
-                    &p.positions,
-                    truth.clone(),
-                    ad.parameters.clone(),
-                    ad.basis.clone(),
-                    ad.gains.clone(),
-                    p.law.clone(),
-                    p.rule,
-                    ad.method,
-                    p.scenario.integrator.dt,
-                    false,
-                )
-                .unwrap()
+                AdaptiveSimulation::builder(&p.positions)
+                    .region(p.region.clone())
+                    .sensory_function(truth.clone(), ad.parameters.clone())
+                    .basis(ad.basis.clone())
+                    .gains(ad.gains.clone())
+                    .law(p.law.clone())
+                    .rule(p.rule)
+                    .integrator(ad.method)
+                    .dt(p.scenario.integrator.dt)
+                    .build()
+                    .unwrap()
             };
             let mut a = fresh();
             for _ in 0..4 {

@@ -7,9 +7,7 @@ use crate::SimError;
 use crate::explore::Explored;
 use crate::output::Record;
 use crate::run::{Runner, checked, to_xy};
-use crate::scenario::{Density, Prepared};
-use ladybug_adaptation::AdaptiveSimulation;
-use ladybug_control::NonAdaptiveSimulation;
+use crate::scenario::Prepared;
 use ladybug_geometry::{ConvexPolygon, Point, VoronoiPartition};
 
 /// The metrics of one state, as [`crate::run`] records them, with what a record leaves out.
@@ -50,47 +48,10 @@ impl Session {
     /// # Errors
     /// [`SimError::Step`] at t = 0 when the simulation cannot start.
     pub fn start(p: &Prepared) -> Result<Self, SimError> {
-        let it = &p.scenario.integrator;
-        let start_error = |e| SimError::Step {
+        let sim = crate::run::start(p).map_err(|e| SimError::Step {
             time: 0.0,
             source: e,
-        };
-        let sim: Box<dyn Runner> = match &p.adaptive {
-            None => Box::new(
-                NonAdaptiveSimulation::new(
-                    p.region.clone(),
-                    &p.positions,
-                    p.density.clone(),
-                    p.rule,
-                    p.law.clone(),
-                    p.integrator,
-                    it.dt,
-                    it.allow_unstable,
-                )
-                .map_err(start_error)?,
-            ),
-            Some(a) => {
-                let Density::Basis(truth) = &p.density else {
-                    unreachable!("prepare() requires a basis density for adaptive runs")
-                };
-                Box::new(
-                    AdaptiveSimulation::new(
-                        p.region.clone(),
-                        &p.positions,
-                        truth.clone(),
-                        a.parameters.clone(),
-                        a.basis.clone(),
-                        a.gains.clone(),
-                        p.law.clone(),
-                        p.rule,
-                        a.method,
-                        it.dt,
-                        it.allow_unstable,
-                    )
-                    .map_err(start_error)?,
-                )
-            }
-        };
+        })?;
         let mut now = Vec::with_capacity(p.positions.len());
         sim.positions_into(&mut now);
         Ok(Self {
