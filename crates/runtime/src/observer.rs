@@ -399,7 +399,7 @@ impl Observation {
             duration: last_time,
             exploration_gains: p.law.exploration_gains().to_vec(),
             region: p.region.vertices().iter().map(|q| to_xy(*q)).collect(),
-            gaussian_centres: gaussian_centres(p),
+            gaussian_centres: p.density.weighted_centres(),
             records,
             tracked: (0..n).collect(),
             final_positions,
@@ -562,31 +562,6 @@ impl Observation {
             round_latency,
             per_robot_step,
             cpu,
-        }
-    }
-}
-
-/// The Gaussian centres that carry weight (the figures' red ×), as `ladybug run` shows.
-fn gaussian_centres(p: &Prepared) -> Vec<[f64; 2]> {
-    use ladybug_simulator::Density;
-    match &p.density {
-        Density::Mixture(m) => m
-            .gaussians()
-            .iter()
-            .filter(|g| g.weight > 0.0)
-            .map(|g| [g.mean.x, g.mean.y])
-            .collect(),
-        Density::Basis(b) => {
-            let off = usize::from(b.network().has_constant());
-            let a = b.parameters();
-            let big = a[off..].iter().copied().fold(0.0, f64::max);
-            b.network()
-                .gaussians()
-                .iter()
-                .zip(&a[off..])
-                .filter(|(_, w)| **w >= 0.1 * big)
-                .map(|(g, _)| [g.mean.x, g.mean.y])
-                .collect()
         }
     }
 }

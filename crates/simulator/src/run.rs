@@ -14,29 +14,6 @@ pub(crate) fn to_xy(p: &[Point]) -> Vec<[f64; 2]> {
     p.iter().map(|p| [p.x, p.y]).collect()
 }
 
-fn gaussian_centres(d: &Density) -> Vec<[f64; 2]> {
-    match d {
-        Density::Mixture(m) => m
-            .gaussians()
-            .iter()
-            .filter(|g| g.weight > 0.0)
-            .map(|g| [g.mean.x, g.mean.y])
-            .collect(),
-        Density::Basis(b) => {
-            let off = usize::from(b.network().has_constant());
-            let a = b.parameters();
-            let big = a[off..].iter().copied().fold(0.0, f64::max);
-            b.network()
-                .gaussians()
-                .iter()
-                .zip(&a[off..])
-                .filter(|(_, w)| **w >= 0.1 * big)
-                .map(|(g, _)| [g.mean.x, g.mean.y])
-                .collect()
-        }
-    }
-}
-
 /// What the recording loop needs from either kind of simulation (also `Session`'s).
 pub(crate) trait Runner: Send {
     fn step(&mut self) -> Result<(), ladybug_control::ControlError>;
@@ -330,7 +307,7 @@ pub fn run_with(p: &Prepared, mut options: RunOptions<'_>) -> Result<RunOutput, 
         duration: steps as f64 * it.dt,
         exploration_gains: p.law.exploration_gains().to_vec(),
         region: to_xy(p.region.vertices()),
-        gaussian_centres: gaussian_centres(&p.density),
+        gaussian_centres: p.density.weighted_centres(),
         records,
         tracked,
         trajectory,

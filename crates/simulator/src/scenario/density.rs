@@ -13,6 +13,34 @@ pub enum Density {
     Basis(BasisDensity),
 }
 
+impl Density {
+    /// The Gaussian centres `μ_j` that carry weight, as the figures mark them (a red ×):
+    /// every component of a mixture with a positive weight; of a basis network, the
+    /// Gaussians whose parameter `a_j` is at least a tenth of the largest (eq. 12, 35).
+    pub fn weighted_centres(&self) -> Vec<[f64; 2]> {
+        match self {
+            Density::Mixture(m) => m
+                .gaussians()
+                .iter()
+                .filter(|g| g.weight > 0.0)
+                .map(|g| [g.mean.x, g.mean.y])
+                .collect(),
+            Density::Basis(b) => {
+                let off = usize::from(b.network().has_constant());
+                let a = b.parameters();
+                let big = a[off..].iter().copied().fold(0.0, f64::max);
+                b.network()
+                    .gaussians()
+                    .iter()
+                    .zip(&a[off..])
+                    .filter(|(_, w)| **w >= 0.1 * big)
+                    .map(|(g, _)| [g.mean.x, g.mean.y])
+                    .collect()
+            }
+        }
+    }
+}
+
 impl SensoryFunction for Density {
     fn value(&self, q: Point) -> f64 {
         match self {
