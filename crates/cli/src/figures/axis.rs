@@ -1,24 +1,76 @@
-//! Axis ranges, tick positions and tick labels (linear and log10 axes).
+//! Axis ranges, ticks and tick labels.
+//!
+//! Tick positions are plotters' own wherever they do what the figures need: the 1-2-5 key
+//! points of its f64 coordinate (`RangedCoordf64`, asked for at most [`X_LABELS`] or
+//! [`Y_LABELS`] of them), and its log coordinate (`(a..b).log_scale()`, a `LogCoord`) with
+//! its key points and light lines. Hand-written, each with what plotters 0.3.7 measurably
+//! does there instead: the tick labels ([`linear_label`], [`log_label`]), a log axis' labelled
+//! ticks over at most two decades ([`log_axis`]), the one step shared by both axes of an
+//! equal-aspect plot ([`Axis`], [`multiples`]) and range padding ([`padded_range`]: plotters
+//! has none).
 
-use plotters::coord::ranged1d::{DefaultFormatting, KeyPointHint, Ranged};
+use plotters::coord::combinators::{BindKeyPoints, IntoLogRange, LogCoord, WithKeyPoints};
+use plotters::coord::ranged1d::{BoldPoints, DefaultFormatting, KeyPointHint, LightPoints, Ranged};
+use plotters::coord::types::RangedCoordf64;
+use std::ops::Range;
 
-/// Key points of one axis: labelled (bold) ticks and unlabelled (light) grid lines.
-#[derive(Clone)]
-pub(super) struct Ticks {
-    pub(super) bold: Vec<f64>,
-    pub(super) light: Vec<f64>,
+/// Labelled ticks asked of plotters on a time axis (plotters' default, 11): 0..100 gets a
+/// step of 10, 0..30 a step of 5, 0..14 a step of 2.
+pub(super) const X_LABELS: usize = 11;
+/// Labelled ticks asked of plotters on a value axis and on a configuration's axes: 0..1 gets a
+/// step of 0.2, 0..16.5 (the paper's H) a step of 2, and a log axis of more than two decades
+/// a tick every decade up to 9 decades, every k-th above (`LogCoord` thins by whole decades:
+/// 14 decades get every 2nd, 28 every 3rd).
+pub(super) const Y_LABELS: usize = 9;
+/// Light grid lines asked of plotters per labelled tick (`max_light_lines`): a step of 0.2
+/// gets light lines every 0.05, a step of 10 every 2.
+pub(super) const LIGHT_PER_LABEL: usize = 5;
+
+/// plotters' labelled ticks (1, 2 or 5 × 10ᵏ apart) on the f64 axis `range`, at most `labels`.
+pub(super) fn linear_key_points(range: Range<f64>, labels: usize) -> Vec<f64> {
+    RangedCoordf64::from(range).key_points(BoldPoints(labels))
 }
 
-/// A linear axis with precomputed key points (plotters' own f64 axis picks its ticks itself).
+/// The step between consecutive `points` (plotters does not return its step; its points carry
+/// rounding residue, e.g. 0.30000000000000004 and 0.7999999999999999 on 0..1), rounded to one
+/// significant digit; `fallback` when there are fewer than two points.
+pub(super) fn step_of(points: &[f64], fallback: f64) -> f64 {
+    let raw = match points {
+        [a, b, ..] => b - a,
+        _ => fallback,
+    };
+    if !(raw.is_finite() && raw > 0.0) {
+        return 1.0;
+    }
+    let magnitude = 10_f64.powf(raw.log10().floor());
+    (raw / magnitude).round() * magnitude
+}
+
+/// An f64 axis with given key points: plotters' own mapping (`RangedCoordf64`), with labelled
+/// ticks and light lines supplied by the caller.
+///
+/// Hand-written because an equal-aspect plot needs one step on both axes, and plotters picks
+/// each axis' step from that axis' own span (measured on a 1.74 × 1 region, plotted over
+/// x ∈ [-0.09, 1.81], y ∈ [-0.39, 1.38]: at 9 labels plotters steps x by 0.5 and y by 0.2, so
+/// the grid is not square); and plotters' own way to bind key points,
+/// `WithKeyPoints<RangedCoordf64>`, inherits `NoDefaultFormatting` and so cannot draw a mesh
+/// (no `ValueFormatter`) in 0.3.7. The step itself is plotters' (see `configuration`).
 #[derive(Clone)]
 pub(super) struct Axis {
-    range: std::ops::Range<f64>,
-    ticks: Ticks,
+    inner: RangedCoordf64,
+    bold: Vec<f64>,
+    light: Vec<f64>,
 }
 
 impl Axis {
-    pub(super) fn new(range: std::ops::Range<f64>, ticks: Ticks) -> Self {
-        Self { range, ticks }
+    /// The axis over `range` with labelled ticks at the multiples of `step` and light lines at
+    /// the multiples of `light_step`.
+    pub(super) fn new(range: Range<f64>, step: f64, light_step: f64) -> Self {
+        Self {
+            bold: multiples(range.start, range.end, step),
+            light: multiples(range.start, range.end, light_step),
+            inner: range.into(),
+        }
     }
 }
 
@@ -27,44 +79,20 @@ impl Ranged for Axis {
     type ValueType = f64;
 
     fn map(&self, value: &f64, limit: (i32, i32)) -> i32 {
-        let fraction = (value - self.range.start) / (self.range.end - self.range.start);
-        let length = f64::from(limit.1) - f64::from(limit.0);
-        if fraction.is_nan() {
-            return limit.0 + (limit.1 - limit.0) / 2;
-        }
-        // Clamped far outside any canvas, so that the cast cannot saturate into nonsense.
-        (f64::from(limit.0) + length * fraction)
-            .round()
-            .clamp(-1e6, 1e6) as i32
+        self.inner.map(value, limit)
     }
 
     fn key_points<Hint: KeyPointHint>(&self, hint: Hint) -> Vec<f64> {
         if hint.weight().allow_light_points() {
-            self.ticks.light.clone()
+            self.light.clone()
         } else {
-            self.ticks.bold.clone()
+            self.bold.clone()
         }
     }
 
-    fn range(&self) -> std::ops::Range<f64> {
-        self.range.clone()
+    fn range(&self) -> Range<f64> {
+        self.inner.range()
     }
-}
-
-/// A "nice" tick step (1, 2 or 5 × 10^k) giving about `target` (at most 1.5 × `target`)
-/// intervals over `span`.
-pub(super) fn nice_step(span: f64, target: usize) -> f64 {
-    let target = target.max(1) as f64;
-    let raw = span / target;
-    if !(raw.is_finite() && raw > 0.0) {
-        return 1.0;
-    }
-    let magnitude = 10_f64.powf(raw.log10().floor());
-    [1.0, 2.0, 5.0]
-        .into_iter()
-        .map(|m| m * magnitude)
-        .find(|step| span / step <= 1.5 * target)
-        .unwrap_or(10.0 * magnitude)
 }
 
 /// The multiples of `step` inside `[lo, hi]` (at most a few thousand; none if degenerate).
@@ -86,61 +114,54 @@ pub(super) fn multiples(lo: f64, hi: f64, step: f64) -> Vec<f64> {
         .collect()
 }
 
-/// Linear ticks over `[lo, hi]` with the given bold step.
-pub(super) fn linear_ticks(lo: f64, hi: f64, step: f64) -> Ticks {
-    let light_step = if is_two_times_power_of_ten(step) {
-        step / 4.0
-    } else {
-        step / 5.0
+/// A log10 y axis over `[10^(lo - pad), 10^(hi + pad)]` (`lo`, `hi` whole decades): plotters'
+/// `LogCoord` maps values and gives the light lines (every integer multiple of a decade, or
+/// every decade over many); the labelled ticks are plotters' key points over more than two
+/// decades (every decade, or every k-th), and 1, 2 and 5 × 10ᵏ over at most two.
+///
+/// Hand-written over at most two decades, because `LogCoord`'s key points there are either the
+/// decades alone or all nine multiples with the top decade twice (measured on one decade padded
+/// 2 %, 0.955..10.47: `BoldPoints(9)` gives 1 and 10 only, `BoldPoints(11)` gives 1, 2, …, 9,
+/// 10, 10; so the paper run's V(t) of Fig. 8, data 1.7×10⁴ to 10⁵, would get no label inside
+/// its data; on two decades, 0.091..10.97, it gives 0.1, 1, 10 at 9 or 11 labels).
+pub(super) fn log_axis(lo: f64, hi: f64, pad: f64) -> WithKeyPoints<LogCoord<f64>> {
+    // plotters' `LogCoord` drops every key point below f64::EPSILON (its `is_inf` takes them
+    // for the zero point): measured on the paper run's min eigenvalue of Λ (Fig. 9a, data
+    // 2.4×10⁻³⁵ to 7.3×10⁻⁸) it labels 10⁻¹⁴, 10⁻¹¹, 10⁻⁸ only, nothing on the lower two
+    // thirds of the axis. So its key points are taken on the axis shifted by whole decades to
+    // start at 10^-pad (above EPSILON), and shifted back. (An axis over more than 300 decades,
+    // data from below 10⁻¹⁵⁰ to above 10¹⁵⁰, is labelled up to 10^(lo + 300) only.)
+    let shifted: LogCoord<f64> = (10_f64.powf(-pad)..10_f64.powf((hi - lo + pad).min(300.0)))
+        .log_scale()
+        .into();
+    let shift = |points: Vec<f64>| -> Vec<f64> {
+        let mut points: Vec<f64> = points.into_iter().map(|v| v * 10_f64.powf(lo)).collect();
+        // `LogCoord` lists every decade that has multiples twice (1.0, 1.0, 2.0, ...).
+        points.dedup();
+        points
     };
-    Ticks {
-        bold: multiples(lo, hi, step),
-        light: multiples(lo, hi, light_step),
-    }
+    let light = shift(shifted.key_points(LightPoints::new(Y_LABELS, Y_LABELS * 10)));
+    let bold = if hi - lo <= 2.0 {
+        one_two_five(lo, hi)
+    } else {
+        shift(shifted.key_points(BoldPoints(Y_LABELS)))
+    };
+    (10_f64.powf((lo - pad).max(-307.0))..10_f64.powf((hi + pad).min(307.0)))
+        .log_scale()
+        .with_key_points(bold)
+        .with_light_points(light)
 }
 
-/// Whether `step` is 2 × 10^k (for choosing the light-grid subdivision).
-pub(super) fn is_two_times_power_of_ten(step: f64) -> bool {
-    let mantissa = step / 10_f64.powf(step.log10().floor());
-    (mantissa - 2.0).abs() < 1e-6
-}
-
-/// Ticks of a log10-transformed axis over `[lo, hi]` (in decades): bold ticks at (a stride of)
-/// whole decades, plus 2× and 5× when the range is at most two decades; light lines at the other
-/// integer multiples, or at the skipped decades.
-pub(super) fn log_ticks(lo: f64, hi: f64) -> Ticks {
-    let span = hi - lo;
-    let decades = multiples(lo, hi, 1.0);
-    if span <= 2.0 + 1e-9 {
-        let mut bold = Vec::new();
-        let mut light = Vec::new();
-        for decade in multiples(lo.floor(), hi.ceil(), 1.0) {
-            for k in 1..10 {
-                let v = decade + f64::from(k).log10();
-                if v < lo - 1e-9 || v > hi + 1e-9 {
-                    continue;
-                }
-                if matches!(k, 1 | 2 | 5) {
-                    bold.push(v);
-                } else {
-                    light.push(v);
-                }
-            }
-        }
-        return Ticks { bold, light };
-    }
-    let stride = (span / 8.0).ceil().max(1.0);
-    let bold = multiples(lo, hi, stride);
-    let light = if stride > 1.0 {
-        decades
-    } else {
-        multiples(lo.floor(), hi.ceil(), 1.0)
-            .into_iter()
-            .flat_map(|d| (2..10).map(move |k| d + f64::from(k).log10()))
-            .filter(|v| *v >= lo - 1e-9 && *v <= hi + 1e-9)
-            .collect()
-    };
-    Ticks { bold, light }
+/// 1, 2 and 5 × 10ᵏ inside `[10^lo, 10^hi]`.
+fn one_two_five(lo: f64, hi: f64) -> Vec<f64> {
+    let (min, max) = (
+        10_f64.powf(lo) * (1.0 - 1e-9),
+        10_f64.powf(hi) * (1.0 + 1e-9),
+    );
+    (lo.floor() as i32..=hi.ceil() as i32)
+        .flat_map(|d| [1.0, 2.0, 5.0].map(|k| k * 10_f64.powi(d)))
+        .filter(|v| (min..=max).contains(v))
+        .collect()
 }
 
 /// `10` followed by `exponent` in Unicode superscript digits, e.g. `10⁻³`.
@@ -182,8 +203,14 @@ pub(super) fn trim_zeros(s: &str) -> String {
     }
 }
 
-/// The label of a linear tick at `v` on an axis with bold step `step` whose values reach
-/// magnitude `max_abs`.
+/// The label of a linear tick at `v` on an axis with tick step `step` whose values reach
+/// magnitude `max_abs`: decimals to the step's digit, or `m×10ⁿ` on every tick of an axis
+/// outside 0.01..10⁵.
+///
+/// Hand-written: plotters' default f64 label (`FloatPrettyPrinter`, no exponent, 1 to 5
+/// decimals) prints every tick of 0..3×10⁻¹⁰ as `0.0` and 10⁷ as `10000000.0`; with exponents
+/// (`pretty_print_float(v, true)`) it mixes notations on one axis (`5e-4 0.001 0.0015`) and
+/// prints the residue of plotters' own zero tick on [-7.5×10⁻⁵, 1.575×10⁻³] as `2.7105e-20`.
 pub(super) fn linear_label(v: f64, step: f64, max_abs: f64) -> String {
     if v.abs() < step * 1e-6 {
         return "0".to_string();
@@ -198,25 +225,30 @@ pub(super) fn linear_label(v: f64, step: f64, max_abs: f64) -> String {
     }
 }
 
-/// The label of a tick at log10-value `v` of a log axis: a plain decimal when `plain`
-/// (all ticks between 0.001 and 1000), else `10ⁿ` or `m×10ⁿ`.
-pub(super) fn log_label(v: f64, plain: bool) -> String {
-    let value = 10_f64.powf(v);
+/// The label of a tick at `value` (> 0) of a log axis: a plain decimal when `plain` (all ticks
+/// between 0.001 and 1000), else `10ⁿ` or `m×10ⁿ`.
+///
+/// Hand-written: plotters' `LogCoord` labels its key points with `{:?}`, and its key points
+/// are products, not powers: `9.999999999999999e-5`, `0.9999999999999999`, `99.99999999999999`
+/// on 10⁻¹²..10²; `pretty_print_float` rounds them but mixes `1e-4` with `0.001` on one axis.
+pub(super) fn log_label(value: f64, plain: bool) -> String {
     if plain {
-        let decimals = (-v.floor()).max(0.0) as usize;
-        trim_zeros(&format!("{:.*}", decimals, value))
+        let decimals = (-value.log10().round()).max(0.0) as usize;
+        trim_zeros(&format!("{:.*}", decimals + 1, value))
     } else {
         scientific(value, 0)
     }
 }
 
-/// Whether every tick of a log axis (log10 values) can be labelled as a plain decimal.
+/// Whether every tick of a log axis can be labelled as a plain decimal (0.001 to 1000).
 pub(super) fn plain_log_labels(ticks: &[f64]) -> bool {
-    ticks.iter().all(|v| (-3.0 - 1e-9..=3.0 + 1e-9).contains(v))
+    ticks
+        .iter()
+        .all(|v| (1e-3 * (1.0 - 1e-9)..=1e3 * (1.0 + 1e-9)).contains(v))
 }
 
 /// `[lo, hi]` padded by `fraction` of its span each side, or ±10 % (±1 at zero) around it when
-/// it is (nearly) a single value.
+/// it is (nearly) a single value. (plotters builds an axis over exactly the range it is given.)
 pub(super) fn padded_range(lo: f64, hi: f64, fraction: f64) -> (f64, f64) {
     let span = hi - lo;
     let scale = lo.abs().max(hi.abs());

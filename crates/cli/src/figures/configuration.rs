@@ -1,12 +1,14 @@
 //! The configuration figure (Fig. 3 / Fig. 6): region, trajectories, positions, cells.
 
-use super::axis::{Axis, linear_label, linear_ticks, multiples, nice_step};
+use super::axis::{Axis, LIGHT_PER_LABEL, Y_LABELS, linear_label, multiples, step_of};
 use super::points::{finite_point, segments, thin};
 use super::render::{Scene, draw_error};
 use super::style::{line_style, robot_colour, text_style, titled, widest_text};
 use super::*;
 use ladybug_simulator::tracked_subset;
 use plotters::coord::Shift;
+use plotters::coord::ranged1d::{BoldPoints, LightPoints, Ranged};
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
@@ -127,8 +129,16 @@ impl Scene for ConfigurationScene<'_> {
         let (mut half_w, mut half_h) = (0.5 * (x1 - x0) + pad, 0.5 * (y1 - y0) + pad);
 
         // Tick labels decide the y label area width, which decides the plot's aspect: label with
-        // a step from the padded span, measure, then fit the ranges to the plot's pixel size.
-        let step = nice_step(2.0 * half_w.max(half_h), 6);
+        // plotters' step over the padded span, measure, then fit the ranges to the plot's size.
+        // The step (and light-line step) of the longer side is shared by both axes (see `Axis`
+        // for why plotters' own per-axis choice is not used).
+        let longest = 2.0 * half_w.max(half_h);
+        let side = RangedCoordf64::from(0.0..longest);
+        let step = step_of(&side.key_points(BoldPoints(Y_LABELS)), longest);
+        let light_step = step_of(
+            &side.key_points(LightPoints::new(Y_LABELS, Y_LABELS * LIGHT_PER_LABEL)),
+            step,
+        );
         let max_abs = (cx.abs() + half_w).max(cy.abs() + half_h);
         let probe: Vec<String> = multiples(cy - half_h - step, cy + half_h + step, step)
             .into_iter()
@@ -150,13 +160,14 @@ impl Scene for ConfigurationScene<'_> {
         let spacing = plot_w / (drawn.robots.len().max(1) as f64).sqrt();
         let radius = (0.15 * spacing).clamp(2.0, 6.0).round() as i32;
 
-        let x_ticks = linear_ticks(xr.start, xr.end, step);
-        let y_ticks = linear_ticks(yr.start, yr.end, step);
         let mut chart = ChartBuilder::on(&main)
             .margin(MARGIN)
             .x_label_area_size(X_LABEL_AREA)
             .y_label_area_size(y_label_area)
-            .build_cartesian_2d(Axis::new(xr, x_ticks), Axis::new(yr, y_ticks))
+            .build_cartesian_2d(
+                Axis::new(xr, step, light_step),
+                Axis::new(yr, step, light_step),
+            )
             .map_err(draw_error)?;
         let label = |v: &f64| linear_label(*v, step, max_abs);
         chart

@@ -23,6 +23,8 @@ mod render;
 mod style;
 #[cfg(test)]
 mod tests;
+#[cfg(test)]
+mod tick_tests;
 mod time_series;
 
 use configuration::ConfigurationScene;

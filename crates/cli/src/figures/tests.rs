@@ -1,6 +1,6 @@
 //! The figures' tests: both encodings, determinism, aspect ratio, odd input, labels.
 
-use super::axis::{linear_label, log_label, multiples, nice_step, plain_log_labels};
+use super::axis::{linear_label, log_label, multiples, plain_log_labels, step_of};
 use super::points::thin;
 use super::style::{robot_colour, series_colour};
 use super::*;
@@ -42,7 +42,7 @@ fn record(time: f64) -> Record {
 }
 
 /// Ten robots spiralling out of the lower-left corner of a `width × 1` rectangle.
-fn sample_run(width: f64) -> RunOutput {
+pub(super) fn sample_run(width: f64) -> RunOutput {
     let robots = 10;
     let steps = 200;
     let trajectory: Vec<Vec<[f64; 2]>> = (0..steps)
@@ -345,24 +345,34 @@ fn degenerate_configurations_do_not_fail() {
 
 #[test]
 fn tick_labels_are_readable() {
-    assert_eq!(log_label(-3.0, true), "0.001");
-    assert_eq!(log_label(0.0, true), "1");
-    assert_eq!(log_label(2.0_f64.log10(), true), "2");
-    assert_eq!(log_label(-1.0 + 5.0_f64.log10(), true), "0.5");
-    assert_eq!(log_label(-6.0, false), "10⁻⁶");
-    assert_eq!(log_label(0.0, false), "10⁰");
-    assert_eq!(log_label(5.0, false), "10⁵");
-    assert_eq!(log_label(-8.0 + 5.0_f64.log10(), false), "5×10⁻⁸");
-    assert!(plain_log_labels(&[-3.0, -2.0, 0.0, 3.0]));
-    assert!(!plain_log_labels(&[-4.0, 0.0]));
+    assert_eq!(log_label(1e-3, true), "0.001");
+    assert_eq!(log_label(1.0, true), "1");
+    assert_eq!(log_label(2.0, true), "2");
+    assert_eq!(log_label(0.5, true), "0.5");
+    // plotters' `LogCoord` key points are products, not powers (measured on 10⁻¹²..10²).
+    assert_eq!(log_label(9.999999999999999e-5, false), "10⁻⁴");
+    assert_eq!(log_label(0.009999999999999998, true), "0.01");
+    assert_eq!(log_label(99.99999999999999, true), "100");
+    assert_eq!(log_label(1e-6, false), "10⁻⁶");
+    assert_eq!(log_label(1.0, false), "10⁰");
+    assert_eq!(log_label(1e5, false), "10⁵");
+    assert_eq!(log_label(5e-8, false), "5×10⁻⁸");
+    assert!(plain_log_labels(&[1e-3, 1e-2, 1.0, 1e3]));
+    assert!(plain_log_labels(&[0.0009999999999999998]));
+    assert!(!plain_log_labels(&[1e-4, 1.0]));
     assert_eq!(linear_label(0.25, 0.05, 1.0), "0.25");
     assert_eq!(linear_label(10.0, 5.0, 40.0), "10");
     assert_eq!(linear_label(1e-17, 0.1, 1.0), "0");
+    // plotters' zero tick on [-7.5e-5, 1.575e-3] is 2.7e-20.
+    assert_eq!(linear_label(2.710505431213761e-20, 2e-4, 1.6e-3), "0");
     assert_eq!(linear_label(2e-4, 1e-4, 5e-4), "2×10⁻⁴");
     assert_eq!(linear_label(1e6, 5e5, 2e6), "10⁶");
     assert_eq!(linear_label(1.5e6, 5e5, 2e6), "1.5×10⁶");
-    assert!((nice_step(1.0, 5) - 0.2).abs() < 1e-12);
-    assert!((nice_step(37.0, 8) - 5.0).abs() < 1e-12);
+    // Exactly (bit for bit) the round step: its log10 decides the labels' decimals.
+    let exact = |step: f64, expected: f64| assert_eq!(step.to_bits(), expected.to_bits());
+    exact(step_of(&[0.0, 0.09999999999999998], 1.0), 0.1);
+    exact(step_of(&[0.4, 0.6000000000000001], 1.0), 0.2);
+    exact(step_of(&[3.0], 7.0), 7.0);
     assert_eq!(
         multiples(-0.05, 1.05, 0.25),
         vec![0.0, 0.25, 0.5, 0.75, 1.0]

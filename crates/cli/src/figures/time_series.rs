@@ -1,14 +1,16 @@
 //! The time-series figure (Fig. 4, 5, 7, 8, 9): several runs' metrics on common axes.
 
 use super::axis::{
-    Axis, linear_label, linear_ticks, log_label, log_ticks, nice_step, padded_range,
-    plain_log_labels,
+    LIGHT_PER_LABEL, X_LABELS, Y_LABELS, linear_key_points, linear_label, log_axis, log_label,
+    padded_range, plain_log_labels, step_of,
 };
 use super::points::{segments, thin};
 use super::render::{Scene, draw_error};
 use super::style::{line_style, series_colour, text_style, titled, widest_text};
 use super::*;
 use plotters::coord::Shift;
+use plotters::coord::ranged1d::{Ranged, ValueFormatter};
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
@@ -19,7 +21,9 @@ pub(super) struct TimeSeriesScene<'a> {
     pub(super) log_y: bool,
 }
 
-/// A series ready to plot: its drawable pieces, with y already log10-transformed on a log axis.
+/// A series ready to plot: its drawable pieces in axis units (y as log10 y on a log axis, the
+/// units in which plotters' `LogCoord` is linear: extents, legend placement and thinning are
+/// computed in them; the values drawn are `10^y`).
 pub(super) struct Prepared<'a> {
     label: &'a str,
     pieces: Vec<Vec<(f64, f64)>>,
@@ -137,6 +141,15 @@ pub(super) fn legend_position(
     places[best].0.clone()
 }
 
+/// The series and the axis ranges of a time series to draw, in axis units (see [`Prepared`]).
+struct Frame<'p, 'a> {
+    prepared: &'p [Prepared<'a>],
+    axis: YAxis,
+    data: bool,
+    x_range: (f64, f64),
+    y_range: (f64, f64),
+}
+
 impl Scene for TimeSeriesScene<'_> {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), FigureError> {
         root.fill(&WHITE).map_err(draw_error)?;
@@ -163,7 +176,14 @@ impl Scene for TimeSeriesScene<'_> {
         } else {
             padded_range(t0, t1, 0.0)
         };
-        let (y_range, y_ticks, y_text): (_, _, Box<dyn Fn(f64) -> String>) = if axis == YAxis::Log {
+        let frame = |y_range| Frame {
+            prepared: &prepared,
+            axis,
+            data: data_extent.is_some(),
+            x_range,
+            y_range,
+        };
+        if axis == YAxis::Log {
             // Whole decades, padded a little so that curves stay off the frame.
             let (mut lo, mut hi) = (v0.floor(), v1.ceil());
             if hi - lo < 0.5 {
@@ -171,12 +191,17 @@ impl Scene for TimeSeriesScene<'_> {
                 hi += 0.5;
             }
             let pad = 0.02 * (hi - lo);
-            let ticks = log_ticks(lo, hi);
-            let plain = plain_log_labels(&ticks.bold);
-            (
-                (lo - pad, hi + pad),
-                ticks,
-                Box::new(move |v| log_label(v, plain)),
+            let y = log_axis(lo, hi, pad);
+            let ticks = y.bold_points().to_vec();
+            let plain = plain_log_labels(&ticks);
+            let y_range = (y.range().start.log10(), y.range().end.log10());
+            self.plot(
+                &area,
+                &frame(y_range),
+                y,
+                &ticks,
+                |v| log_label(v, plain),
+                |v| 10_f64.powf(v),
             )
         } else {
             let (lo, hi) = if data_extent.is_some() {
@@ -184,40 +209,68 @@ impl Scene for TimeSeriesScene<'_> {
             } else {
                 (0.0, 1.0)
             };
-            let step = nice_step(hi - lo, 6);
+            let ticks = linear_key_points(lo..hi, Y_LABELS);
+            let step = step_of(&ticks, hi - lo);
             let max_abs = lo.abs().max(hi.abs());
-            (
-                (lo, hi),
-                linear_ticks(lo, hi, step),
-                Box::new(move |v| linear_label(v, step, max_abs)),
+            let y = RangedCoordf64::from(lo..hi);
+            self.plot(
+                &area,
+                &frame((lo, hi)),
+                y,
+                &ticks,
+                |v| linear_label(v, step, max_abs),
+                |v| v,
             )
-        };
-        let x_step = nice_step(x_range.1 - x_range.0, 8);
-        let x_max_abs = x_range.0.abs().max(x_range.1.abs());
-        let x_ticks = linear_ticks(x_range.0, x_range.1, x_step);
+        }
+    }
+}
 
-        let y_tick_labels: Vec<String> = y_ticks.bold.iter().map(|v| y_text(*v)).collect();
-        let y_label_area = widest_text(&area, &y_tick_labels, TICK_SIZE)? + 12 + 30;
+impl TimeSeriesScene<'_> {
+    /// Draws the axes, the curves, the legend and any note, on plotters' f64 t axis and the
+    /// given y axis (`y_ticks` its labelled ticks, `y_text` their labels, `from_axis` maps axis
+    /// units to the values drawn).
+    fn plot<DB: DrawingBackend, Y: Ranged<ValueType = f64> + ValueFormatter<f64>>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+        frame: &Frame<'_, '_>,
+        y: Y,
+        y_ticks: &[f64],
+        y_text: impl Fn(f64) -> String,
+        from_axis: impl Fn(f64) -> f64,
+    ) -> Result<(), FigureError> {
+        let Frame {
+            prepared,
+            axis,
+            x_range,
+            y_range,
+            ..
+        } = *frame;
+        let x_ticks = linear_key_points(x_range.0..x_range.1, X_LABELS);
+        let x_step = step_of(&x_ticks, x_range.1 - x_range.0);
+        let x_max_abs = x_range.0.abs().max(x_range.1.abs());
+
+        let y_tick_labels: Vec<String> = y_ticks.iter().map(|v| y_text(*v)).collect();
+        let y_label_area = widest_text(area, &y_tick_labels, TICK_SIZE)? + 12 + 30;
         let (area_w, area_h) = area.dim_in_pixel();
         let plot_w = f64::from(area_w.saturating_sub(MARGIN + 28 + y_label_area).max(1));
         let plot_h = f64::from(area_h.saturating_sub(2 * MARGIN + X_LABEL_AREA).max(1));
         let px_per_x = plot_w / (x_range.1 - x_range.0);
         let px_per_y = plot_h / (y_range.1 - y_range.0);
 
-        let mut chart = ChartBuilder::on(&area)
+        let mut chart = ChartBuilder::on(area)
             .margin(MARGIN)
             .margin_right(28)
             .x_label_area_size(X_LABEL_AREA)
             .y_label_area_size(y_label_area)
-            .build_cartesian_2d(
-                Axis::new(x_range.0..x_range.1, x_ticks),
-                Axis::new(y_range.0..y_range.1, y_ticks),
-            )
+            .build_cartesian_2d(RangedCoordf64::from(x_range.0..x_range.1), y)
             .map_err(draw_error)?;
         let x_text = |v: &f64| linear_label(*v, x_step, x_max_abs);
         let y_text_ref = |v: &f64| y_text(*v);
         chart
             .configure_mesh()
+            .x_labels(X_LABELS)
+            .y_labels(Y_LABELS)
+            .max_light_lines(LIGHT_PER_LABEL)
             .x_desc("t")
             .y_desc(self.y_label)
             .x_label_formatter(&x_text)
@@ -229,18 +282,32 @@ impl Scene for TimeSeriesScene<'_> {
             .draw()
             .map_err(draw_error)?;
 
+        let drawn = |points: Vec<(f64, f64)>| {
+            points
+                .into_iter()
+                .map(|(t, v)| (t, from_axis(v)))
+                .collect::<Vec<_>>()
+        };
         for (index, series) in prepared.iter().enumerate() {
             let colour = series_colour(index);
             let style = line_style(colour, 2);
             let mut labelled = false;
             for piece in &series.pieces {
                 if piece.len() == 1 {
+                    let (t, v) = piece[0];
                     chart
-                        .draw_series(std::iter::once(Circle::new(piece[0], 3, colour.filled())))
+                        .draw_series(std::iter::once(Circle::new(
+                            (t, from_axis(v)),
+                            3,
+                            colour.filled(),
+                        )))
                         .map_err(draw_error)?;
                 }
                 let annotation = chart
-                    .draw_series(LineSeries::new(thin(piece, px_per_x, px_per_y), style))
+                    .draw_series(LineSeries::new(
+                        drawn(thin(piece, px_per_x, px_per_y)),
+                        style,
+                    ))
                     .map_err(draw_error)?;
                 if !labelled && !series.label.is_empty() {
                     annotation
@@ -271,10 +338,10 @@ impl Scene for TimeSeriesScene<'_> {
             })
             .collect();
         if !labels.is_empty() {
-            let legend_w = f64::from(widest_text(&area, &labels, LEGEND_SIZE)? + 30 + 20 + 10);
+            let legend_w = f64::from(widest_text(area, &labels, LEGEND_SIZE)? + 30 + 20 + 10);
             let legend_h = labels.len() as f64 * LEGEND_SIZE * 1.35 + 30.0;
             let corner = legend_position(
-                &prepared,
+                prepared,
                 x_range,
                 y_range,
                 (legend_w / plot_w, legend_h / plot_h),
@@ -291,7 +358,7 @@ impl Scene for TimeSeriesScene<'_> {
                 .map_err(draw_error)?;
         }
 
-        let note = match (data_extent.is_some(), axis) {
+        let note = match (frame.data, axis) {
             (false, _) => Some("no data"),
             (true, YAxis::LinearFallback) => Some("no positive values: linear y axis"),
             _ => None,
@@ -299,7 +366,7 @@ impl Scene for TimeSeriesScene<'_> {
         if let Some(note) = note {
             let plot = chart.plotting_area().strip_coord_spec();
             let (w, h) = plot.dim_in_pixel();
-            let (x, y) = if data_extent.is_some() {
+            let (x, y) = if frame.data {
                 (10, 12)
             } else {
                 (
@@ -307,7 +374,7 @@ impl Scene for TimeSeriesScene<'_> {
                     i32::try_from(h / 2).unwrap_or(0),
                 )
             };
-            let anchor = if data_extent.is_some() {
+            let anchor = if frame.data {
                 Pos::new(HPos::Left, VPos::Center)
             } else {
                 Pos::new(HPos::Center, VPos::Center)
