@@ -25,6 +25,10 @@ pub(super) const Y_LABELS: usize = 9;
 /// Light grid lines asked of plotters per labelled tick (`max_light_lines`): a step of 0.2
 /// gets light lines every 0.05, a step of 10 every 2.
 pub(super) const LIGHT_PER_LABEL: usize = 5;
+/// Light grid lines asked of plotters per labelled tick on a configuration's longer side: the
+/// unit square's (0..1.08) every 0.05, a 2 × 1 region's (0..2.18) every 0.1, a fifth of its
+/// step of 0.5 (at 5 per label plotters would draw them every 0.05, twice as many).
+pub(super) const CONFIGURATION_LIGHT_PER_LABEL: usize = 4;
 
 /// plotters' labelled ticks (1, 2 or 5 × 10ᵏ apart) on the f64 axis `range`, at most `labels`.
 pub(super) fn linear_key_points(range: Range<f64>, labels: usize) -> Vec<f64> {

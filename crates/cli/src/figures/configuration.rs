@@ -1,6 +1,8 @@
 //! The configuration figure (Fig. 3 / Fig. 6): region, trajectories, positions, cells.
 
-use super::axis::{Axis, LIGHT_PER_LABEL, Y_LABELS, linear_label, multiples, step_of};
+use super::axis::{
+    Axis, CONFIGURATION_LIGHT_PER_LABEL, Y_LABELS, linear_label, multiples, step_of,
+};
 use super::points::{finite_point, segments, thin};
 use super::render::{Scene, draw_error};
 use super::style::{line_style, robot_colour, text_style, titled, widest_text};
@@ -136,7 +138,10 @@ impl Scene for ConfigurationScene<'_> {
         let side = RangedCoordf64::from(0.0..longest);
         let step = step_of(&side.key_points(BoldPoints(Y_LABELS)), longest);
         let light_step = step_of(
-            &side.key_points(LightPoints::new(Y_LABELS, Y_LABELS * LIGHT_PER_LABEL)),
+            &side.key_points(LightPoints::new(
+                Y_LABELS,
+                Y_LABELS * CONFIGURATION_LIGHT_PER_LABEL,
+            )),
             step,
         );
         let max_abs = (cx.abs() + half_w).max(cy.abs() + half_h);
