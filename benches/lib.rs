@@ -89,39 +89,11 @@ pub fn prepared(name: &str, n: usize, steps: usize) -> ladybug_simulator::Prepar
 /// integrator, dt and step bound as the program's), as one step to call: the product
 /// benches' "library step" beside the whole run.
 pub fn library_stepper(p: &ladybug_simulator::Prepared) -> Box<dyn FnMut()> {
-    use ladybug_adaptation::AdaptiveSimulation;
-    use ladybug_control::NonAdaptiveSimulation;
-    let it = &p.scenario.integrator;
-    match &p.adaptive {
-        None => {
-            let mut sim = NonAdaptiveSimulation::builder(&p.positions)
-                .region(p.region.clone())
-                .density(p.density.clone())
-                .rule(p.rule)
-                .law(p.law.clone())
-                .integrator(p.integrator)
-                .dt(it.dt)
-                .step_bound(it.step_bound())
-                .build()
-                .expect("valid");
+    match p.simulation().expect("valid") {
+        ladybug_simulator::Simulation::Known(mut sim) => {
             Box::new(move || sim.step().expect("step"))
         }
-        Some(a) => {
-            let ladybug_simulator::Density::Basis(truth) = &p.density else {
-                unreachable!("adaptive scenarios have a basis density")
-            };
-            let mut sim = AdaptiveSimulation::builder(&p.positions)
-                .region(p.region.clone())
-                .sensory_function(truth.clone(), a.parameters.clone())
-                .basis(a.basis.clone())
-                .gains(a.gains.clone())
-                .law(p.law.clone())
-                .rule(p.rule)
-                .integrator(a.method)
-                .dt(it.dt)
-                .step_bound(it.step_bound())
-                .build()
-                .expect("valid");
+        ladybug_simulator::Simulation::Learned(mut sim) => {
             Box::new(move || sim.step().expect("step"))
         }
     }

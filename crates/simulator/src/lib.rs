@@ -21,7 +21,7 @@ mod session;
 pub use builtins::{BUILTIN_NAMES, INITIAL_SEED, builtin};
 pub use explore::{EXPLORE_GRID, Explored};
 pub use output::{PE_THRESHOLD, Record, RunOutput};
-pub use run::{RecordObserver, RunOptions, Track, run, run_with, tracked_subset};
+pub use run::{RecordObserver, RunOptions, Simulation, Track, run, run_with, tracked_subset};
 pub use scenario::{
     AdaptationSpec, ControllerSpec, DataWeightSpec, Density, DensitySpec, GainSpec, GaussianSpec,
     IntegratorKind, IntegratorSpec, Overrides, Prepared, PreparedAdaptation, QuadratureSpec,

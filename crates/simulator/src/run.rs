@@ -226,45 +226,76 @@ pub fn run(p: &Prepared, progress: &(dyn Fn(f64) + Sync)) -> Result<RunOutput, S
     )
 }
 
-/// The scenario's simulation at t = 0, the one constructor that [`run_with`] and
-/// [`crate::Session`] share: the known density's [`NonAdaptiveSimulation`] (sec. III) or
-/// the learned density's [`AdaptiveSimulation`] (sec. IV), with the prepared region, start,
-/// law, rule, integrator, step and step bound.
-///
-/// # Errors
-/// The simulation's error at t = 0 (a start outside Q, a step above the stability bound).
-pub(crate) fn start(p: &Prepared) -> Result<Box<dyn Runner>, ladybug_control::ControlError> {
-    let it = &p.scenario.integrator;
-    Ok(match &p.adaptive {
-        None => Box::new(
-            NonAdaptiveSimulation::builder(&p.positions)
-                .region(p.region.clone())
-                .density(p.density.clone())
-                .rule(p.rule)
-                .law(p.law.clone())
-                .integrator(p.integrator)
-                .dt(it.dt)
-                .step_bound(it.step_bound())
-                .build()?,
-        ),
-        Some(a) => {
-            let Density::Basis(truth) = &p.density else {
-                unreachable!("prepare() requires a basis density for adaptive runs")
-            };
-            Box::new(
-                AdaptiveSimulation::builder(&p.positions)
-                    .region(p.region.clone())
-                    .sensory_function(truth.clone(), a.parameters.clone())
-                    .basis(a.basis.clone())
-                    .gains(a.gains.clone())
-                    .law(p.law.clone())
-                    .rule(p.rule)
-                    .integrator(a.method)
+/// The simulation a prepared scenario describes, at t = 0.
+pub enum Simulation {
+    /// Known density (sec. III): the non-adaptive ladybug law (eq. 7, 10).
+    Known(Box<NonAdaptiveSimulation<Density>>),
+    /// Learned density (sec. IV): the adaptive law with its projected learner (eq. 12-24).
+    Learned(Box<AdaptiveSimulation<BasisDensity>>),
+}
+
+impl std::fmt::Debug for Simulation {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let (kind, time) = match self {
+            Simulation::Known(s) => ("Known", s.time()),
+            Simulation::Learned(s) => ("Learned", s.time()),
+        };
+        f.debug_struct("Simulation")
+            .field("kind", &kind)
+            .field("time", &time)
+            .finish_non_exhaustive()
+    }
+}
+
+impl Prepared {
+    /// The scenario's simulation at t = 0 with the prepared region, start, density, law,
+    /// rule, integrator, step and step bound: the one constructor that [`run_with`],
+    /// [`crate::Session`] and the benches share.
+    ///
+    /// # Errors
+    /// The simulation's error at t = 0 (a start outside Q, a step above the stability
+    /// bound).
+    pub fn simulation(&self) -> Result<Simulation, ladybug_control::ControlError> {
+        let it = &self.scenario.integrator;
+        Ok(match &self.adaptive {
+            None => Simulation::Known(Box::new(
+                NonAdaptiveSimulation::builder(&self.positions)
+                    .region(self.region.clone())
+                    .density(self.density.clone())
+                    .rule(self.rule)
+                    .law(self.law.clone())
+                    .integrator(self.integrator)
                     .dt(it.dt)
                     .step_bound(it.step_bound())
                     .build()?,
-            )
-        }
+            )),
+            Some(a) => {
+                let Density::Basis(truth) = &self.density else {
+                    unreachable!("prepare() requires a basis density for adaptive runs")
+                };
+                Simulation::Learned(Box::new(
+                    AdaptiveSimulation::builder(&self.positions)
+                        .region(self.region.clone())
+                        .sensory_function(truth.clone(), a.parameters.clone())
+                        .basis(a.basis.clone())
+                        .gains(a.gains.clone())
+                        .law(self.law.clone())
+                        .rule(self.rule)
+                        .integrator(a.method)
+                        .dt(it.dt)
+                        .step_bound(it.step_bound())
+                        .build()?,
+                ))
+            }
+        })
+    }
+}
+
+/// [`Prepared::simulation`] behind what the recording loop needs.
+pub(crate) fn start(p: &Prepared) -> Result<Box<dyn Runner>, ladybug_control::ControlError> {
+    Ok(match p.simulation()? {
+        Simulation::Known(s) => s,
+        Simulation::Learned(s) => s,
     })
 }
 
@@ -406,22 +437,9 @@ mod tests {
         }
         for kind in [IntegratorKind::SemiImplicitEuler, IntegratorKind::Rk4] {
             let p = prepared("adaptive-ladybug", kind);
-            let ad = p.adaptive.as_ref().unwrap();
-            let Density::Basis(truth) = &p.density else {
-                unreachable!()
-            };
-            let fresh = || {
-                AdaptiveSimulation::builder(&p.positions)
-                    .region(p.region.clone())
-                    .sensory_function(truth.clone(), ad.parameters.clone())
-                    .basis(ad.basis.clone())
-                    .gains(ad.gains.clone())
-                    .law(p.law.clone())
-                    .rule(p.rule)
-                    .integrator(ad.method)
-                    .dt(p.scenario.integrator.dt)
-                    .build()
-                    .unwrap()
+            let fresh = || match p.simulation().unwrap() {
+                Simulation::Learned(s) => s,
+                Simulation::Known(_) => unreachable!("a learned-density scenario"),
             };
             let mut a = fresh();
             for _ in 0..4 {
