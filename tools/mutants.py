@@ -301,28 +301,31 @@ OUTCOME_COLUMN = {
 def cmd_summary(args):
     dirs = [Path(d) for d in args.dirs] or sorted(OUT.glob("*/mutants.out"))
     sample = set(read_sample(args.sample))
-    extras = []
-    rows = {c: dict(mutants=0, caught=0, missed=0, unviable=0, timeouts=0, other=0) for c in CRATES}
-    missed, per_mutant, baselines = [], [], []
+    results, baselines = {}, []  # name -> (package, outcome, seconds); a rerun replaces
     for d in dirs:
         f = d / "outcomes.json" if d.name == "mutants.out" else d / "mutants.out" / "outcomes.json"
         data = json.loads(f.read_text())
         for o in data["outcomes"]:
-            seconds = sum(p["duration"] for p in o.get("phase_results", []))
             scenario = o["scenario"]
             if scenario == "Baseline":
                 baselines.append((f.parent.parent.name, o["phase_results"]))
                 continue
             m = scenario["Mutant"]
-            if m["name"] not in sample:
-                extras.append((m["name"], o["summary"]))
-                continue
-            row = rows.setdefault(m["package"], dict(mutants=0, caught=0, missed=0, unviable=0, timeouts=0, other=0))
-            row["mutants"] += 1
-            row[OUTCOME_COLUMN.get(o["summary"], "other")] += 1
-            if o["summary"] == "MissedMutant":
-                missed.append(m["name"])
-            per_mutant.append(seconds)
+            seconds = sum(p["duration"] for p in o.get("phase_results", []))
+            results[m["name"]] = (m["package"], o["summary"], seconds)
+    empty = dict(mutants=0, caught=0, missed=0, unviable=0, timeouts=0, other=0)
+    rows = {c: dict(empty) for c in CRATES}
+    missed, per_mutant, extras = [], [], []
+    for name, (package, outcome, seconds) in results.items():
+        if name not in sample:
+            extras.append((name, outcome))
+            continue
+        row = rows.setdefault(package, dict(empty))
+        row["mutants"] += 1
+        row[OUTCOME_COLUMN.get(outcome, "other")] += 1
+        if outcome == "MissedMutant":
+            missed.append(name)
+        per_mutant.append(seconds)
     cols = ["mutants", "caught", "missed", "unviable", "timeouts"]
     print("| crate | " + " | ".join(cols) + " |")
     print("|---|" + "---:|" * len(cols))
