@@ -20,9 +20,9 @@ crates and `ladybug-invariants`. `--test-workspace true` would run every package
 (the CLI, swarm, simulator and runtime suites too), minutes per mutant.
 
 cargo-mutants builds in a scratch copy of the tree (without target/); CARGO_TARGET_DIR
-points its cargo at this checkout's target/, so dependencies are compiled once for the
-`mutants` profile (target/mutants/), not once per invocation; the workspace crates are
-rebuilt (their path differs) for the baseline and after each mutation. Run output goes
+points its cargo at target/mutants-build/ (its own, never the checkout's builds), so
+dependencies are compiled once for the `mutants` profile, not once per invocation; the
+workspace crates are rebuilt in each fresh copy and after each mutation. Run output goes
 to target/mutants-out/shard-<k>of<n>/mutants.out (ignored, never committed). One
 cargo-mutants invocation per shard: each pays one baseline (a build of the workspace
 crates in the fresh copy, then the tests).
@@ -212,17 +212,21 @@ def mutants_command(crates, names, out_dir, test_timeout, args):
     return cmd
 
 
-def test_command(profile):
-    cmd = ["cargo", "test", "--profile", profile, "--locked", "--tests"]
+def test_command():
+    cmd = ["cargo", "test", "--release", "--locked", "--tests"]
     for c in CRATES + [INVARIANTS]:
         cmd += ["--package", c]
     return cmd
 
 
-def baseline_tests(args, env):
-    """The unmutated tests of every run, here: they must pass, and their time sets the
-    per-mutant test timeout. Returns the wall time of the test run, in seconds."""
-    cmd = test_command(args.profile)
+def baseline_tests():
+    """The unmutated tests of every run, in this checkout, in release (the `mutants`
+    profile has the same optimisation, so the same results; its target directory is
+    cargo-mutants' alone, see CARGO_TARGET_DIR below): they must pass, and their time
+    sets the per-mutant test timeout. Returns the wall time of the test run, in seconds."""
+    env = dict(os.environ)
+    env.pop("CARGO_TARGET_DIR", None)
+    cmd = test_command()
     print("== baseline (unmutated): " + " ".join(cmd), flush=True)
     if subprocess.run(cmd + ["--no-run"], cwd=ROOT, env=env).returncode != 0:
         sys.exit("the unmutated tree does not build: no mutant tested")
@@ -260,10 +264,16 @@ def cmd_run(args):
         mine += [s for i, s in enumerate(of_c) if i % n == k]
     tag = f"shard-{k}of{n}" + (f"-{args.crate.removeprefix('ladybug-')}" if args.crate else "")
     out_dir = OUT / tag
-    env = dict(os.environ, CARGO_TARGET_DIR=str(ROOT / "target"))
+    # cargo-mutants' scratch copies build in target/mutants-build, which nothing else
+    # uses: the unit hashes of workspace crates do not depend on the tree's path and
+    # cargo's dep-info paths are relative, so a checkout sharing that directory would
+    # take the last mutant's artifacts as fresh (seen: the unmutated quadrature suite
+    # failed on a leftover floor.rs mutant). Each copy has new mtimes, so it rebuilds the
+    # workspace crates and reuses only the dependencies.
+    env = dict(os.environ, CARGO_TARGET_DIR=str(ROOT / "target" / "mutants-build"))
     test_timeout = args.timeout or 0.0
     if not args.dry_run and not args.timeout:
-        test_timeout = max(args.minimum_test_timeout, args.timeout_multiplier * baseline_tests(args, env))
+        test_timeout = max(args.minimum_test_timeout, args.timeout_multiplier * baseline_tests())
     cmd = mutants_command(crates, mine, out_dir, test_timeout, args)
     shown = " ".join(cmd[: cmd.index("-F")]) + f" -F ... ({len(mine)} exact names)"
     print(f"== {len(mine)} mutants -> {out_dir}/mutants.out\n   CARGO_TARGET_DIR={env['CARGO_TARGET_DIR']} {shown}", flush=True)
@@ -377,7 +387,7 @@ def main():
     r.add_argument("--dry-run", action="store_true")
     m = sub.add_parser("summary", help="markdown table from mutants.out/outcomes.json")
     m.add_argument("--sample", default=str(SAMPLE))
-    m.add_argument("dirs", nargs="*", help="mutants.out directories (default: target/mutants/*/mutants.out)")
+    m.add_argument("dirs", nargs="*", help="mutants.out directories (default: target/mutants-out/*/mutants.out)")
     args = p.parse_args()
     if args.command == "sample":
         cmd_sample(args)
