@@ -400,3 +400,50 @@ fn simulation_rejects_bad_input() {
         })
     ));
 }
+
+proptest! {
+    #![proptest_config(config(32, 0x6c61_6479_0007, "proptest-regressions/control-law.txt"))]
+
+    /// One explicit Euler step is `p_i + dt K_i e_i` with `K_i = [[k, −f_i], [f_i, k]]`
+    /// (eq. 7), each robot with its own k and signed f_i, and `e_i = C_i − p_i` from the
+    /// cell's closed-form centroid (φ ≡ 1: the shoelace centroid, no quadrature), or the
+    /// pure coverage step `p_i + dt k e_i` where the boundary rule (eq. 10) sets f_i = 0.
+    /// The other suites check properties that hold for any k (orthogonality, H
+    /// non-increasing, Q invariant); this one pins the law itself.
+    #[test]
+    fn one_euler_step_is_the_ladybug_law((q, g) in region_and_generators(8), k in 0.1f64..5.0,
+                                         f in 0.0f64..20.0, signs in any::<u64>()) {
+        let gains: Vec<f64> = (0..g.len()).map(|i| if signs >> (i % 64) & 1 == 1 { f } else { -f }).collect();
+        let law = LadybugLaw::new(k, gains.clone()).unwrap();
+        let dt = 0.5 * Integrator::Euler.max_stable_step(k, f).min(1.0 / k);
+        let phi = Quadratic { m: q.centroid(), c: 0.0 };
+        let Ok(mut sim) = NonAdaptiveSimulation::builder(&g).region(q.clone()).density(phi).law(law).rule(EXACT).dt(dt).build() else {
+            return Err(TestCaseError::reject("coincident"));
+        };
+        let Ok(part) = VoronoiPartition::new(&q, &g) else {
+            return Err(TestCaseError::reject("coincident"));
+        };
+        sim.step().unwrap();
+        let after = sim.positions();
+        // A margin beyond rounding (positions and moments O(1), a few roundings each) for
+        // deciding on which side of ∂Q a point is; robots inside the margin are skipped.
+        let margin = 1e-9;
+        for (i, &p) in g.iter().enumerate() {
+            let e = part.cell(i).centroid() - p;
+            let fi = gains[i];
+            let ladybug = p + dt * Vector::new(k * e.x - fi * e.y, fi * e.x + k * e.y);
+            let coverage = p + dt * k * e;
+            let expected = if q.signed_distance(p) > margin && q.signed_distance(ladybug) > margin {
+                ladybug
+            } else if q.signed_distance(p) < -margin || q.signed_distance(ladybug) < -margin || fi == 0.0 {
+                coverage
+            } else {
+                continue;
+            };
+            // e from exact moments of φ ≡ 1 (degree-6 rule: exact to rounding, ~1e-15
+            // relative) against the shoelace centroid (same order of rounding); dt |K| ≤ 1.
+            let d = (after[i] - expected).norm();
+            prop_assert!(d <= 1e-12, "robot {}: moved to {:?}, the law says {:?} ({:e} apart)", i, after[i], expected, d);
+        }
+    }
+}
