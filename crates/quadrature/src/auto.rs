@@ -16,11 +16,11 @@
 //! `(q − p) G` one degree lower, and the cell's centroid error at most three times the
 //! worst triangle's bound, each term weighted by its share of φ on the cell.
 
+use crate::evaluator::Integrand;
 use crate::floor::{CellShape, FanGeometry, U, density_floor};
-use crate::rules::Integrand;
 use crate::scale::DensityScale;
 use crate::triangle_tables::{TriangleRule, xiao_gimbutas};
-use crate::{QuadratureError, Report, Rule};
+use crate::{QuadratureError, Report};
 use ladybug_geometry::{Point, PolygonView};
 
 /// The default tolerance of [`crate::Rule::Auto`] and of `ladybug cells`: the centroid
@@ -393,67 +393,29 @@ impl CellRule {
     }
 }
 
-/// The adaptive rule's default budget (as [`Rule::adaptive`]).
-const ADAPTIVE_BUDGET: usize = 1_000_000;
+/// The adaptive rule's default budget (as [`crate::Rule::adaptive`]).
+pub(crate) const ADAPTIVE_BUDGET: usize = 1_000_000;
 
-impl Rule {
-    /// This rule as it applies to `cell` for a density with `scale` (`None`: the density
-    /// has no known length scale).
-    ///
-    /// - [`Rule::Auto`] with a scale: the cheapest fixed rule meeting the a-priori bound
-    ///   ([`Choice`]), or, where no degree up to 30 with up to [`MAX_LEVELS`] subdivisions
-    ///   does, the adaptive rule at `tolerance / 2`; without a scale, that adaptive rule.
-    /// - [`Rule::Adaptive`] with a scale: the same rule, told the density's part of the
-    ///   round-off floor (so that it stops there).
-    /// - Any other rule: itself.
-    ///
-    /// An invalid tolerance stays invalid (integrating reports it).
-    ///
-    /// # Example
-    /// ```
-    /// use ladybug_geometry::ConvexPolygon;
-    /// use ladybug_quadrature::{DensityScale, GaussianTerm, Rule};
-    /// use ladybug_geometry::Point;
-    /// let terms = [GaussianTerm { mean: Point::new(0.5, 0.5), sigma: 0.18, peak: 100.0 }];
-    /// let scale = DensityScale { offset: 0.0, terms: &terms };
-    /// let chosen = |c: &ConvexPolygon| match Rule::auto(1e-10).unwrap().for_cell(c.view(), Some(&scale)) {
-    ///     Rule::Cell(r) => r.choice().map(|c| (c.degree(), c.levels())),
-    ///     _ => None,
-    /// };
-    /// // A cell small against σ gets a low degree, the whole square a high one.
-    /// let (small, _) = chosen(&ConvexPolygon::rectangle(0.5, 0.5, 0.51, 0.51).unwrap()).unwrap();
-    /// let (large, levels) = chosen(&ConvexPolygon::unit_square()).unwrap();
-    /// assert!(small <= 6 && (levels > 0 || large >= 20));
-    /// ```
-    pub fn for_cell(&self, cell: PolygonView<'_>, scale: Option<&DensityScale<'_>>) -> Rule {
-        let valid = |t: f64| t.is_finite() && t > 0.0;
-        match (*self, scale) {
-            (Rule::Auto { tolerance }, Some(scale)) if valid(tolerance) => {
-                match choose(cell.vertices(), scale, tolerance) {
-                    Some(c) => Rule::Cell(CellRule(Resolved::Fixed(c))),
-                    None => Rule::Adaptive {
-                        tolerance: 0.5 * tolerance,
-                        max_evaluations: ADAPTIVE_BUDGET,
-                    }
-                    .for_cell(cell, Some(scale)),
-                }
-            }
-            (
-                Rule::Adaptive {
-                    tolerance,
-                    max_evaluations,
-                },
-                Some(scale),
-            ) if valid(tolerance) && scale.is_valid() => {
-                let v = cell.vertices();
-                Rule::Cell(CellRule(Resolved::Adaptive {
-                    tolerance,
-                    max_evaluations,
-                    density_floor: density_floor(v, &CellShape::of(v), scale),
-                }))
-            }
-            (rule, _) => rule,
-        }
+impl CellRule {
+    /// What [`crate::Rule::Auto`] chooses for the cell with vertices `v` at `tolerance`
+    /// ([`choose`]), or `None` where no fixed rule meets the bound.
+    pub(crate) fn auto(v: &[Point], scale: &DensityScale<'_>, tolerance: f64) -> Option<Self> {
+        choose(v, scale, tolerance).map(|c| CellRule(Resolved::Fixed(c)))
+    }
+
+    /// The adaptive rule on the cell with vertices `v`, told the density's part of the
+    /// cell's round-off floor (so that it stops there).
+    pub(crate) fn adaptive(
+        v: &[Point],
+        scale: &DensityScale<'_>,
+        tolerance: f64,
+        max_evaluations: usize,
+    ) -> Self {
+        CellRule(Resolved::Adaptive {
+            tolerance,
+            max_evaluations,
+            density_floor: density_floor(v, &CellShape::of(v), scale),
+        })
     }
 }
 

@@ -11,9 +11,9 @@
 //!   one dispatch, for a whole default-rule cell.
 
 use crate::QuadratureError;
-use crate::evaluator::TriangleEvaluator;
+use crate::evaluator::{Integrand, TriangleEvaluator};
 use crate::report::Report;
-use crate::rules::{Integrand, Rule, mapped, run};
+use crate::rules::{Rule, mapped, run};
 use crate::simd::{self, Simd, WithSimd};
 use crate::triangle_tables::TriangleRule;
 use ladybug_geometry::{Point, PolygonView};

@@ -1,9 +1,10 @@
 //! The integration rules and the one-pass integrator.
 
 use crate::QuadratureError;
-use crate::auto::CellRule;
-use crate::evaluator::TriangleEvaluator;
+use crate::auto::{ADAPTIVE_BUDGET, CellRule};
+use crate::evaluator::{Integrand, TriangleEvaluator};
 use crate::report::Report;
+use crate::scale::DensityScale;
 use crate::triangle_tables::{TriangleRule, XIAO_GIMBUTAS, xiao_gimbutas};
 use ladybug_geometry::{Point, PolygonView, Vector};
 
@@ -154,40 +155,6 @@ where
 {
     let mut eval = PerPoint { f, scratch: None };
     run(cell, rule, out, &mut eval)
-}
-
-/// What the rules need from an integrand: one tabulated triangle, and the points of the
-/// paper's grid.
-pub(crate) trait Integrand: TriangleEvaluator {
-    /// Add the integral of one triangle by `t` to `out`.
-    fn triangle(
-        &mut self,
-        t: &TriangleRule,
-        tri: [Point; 3],
-        bounds: (Point, Point),
-        out: &mut [f64],
-    );
-    /// Add the integral over the fan of `v` (triangles `(v0, vk, vk+1)`) by `t`.
-    fn fan(&mut self, t: &TriangleRule, v: &[Point], bounds: (Point, Point), out: &mut [f64]) {
-        for k in 1..v.len() - 1 {
-            self.triangle(t, [v[0], v[k], v[k + 1]], bounds, out);
-        }
-    }
-    /// Add `Σ w f(q)` over the listed points.
-    fn points(
-        &mut self,
-        pts: &mut dyn Iterator<Item = (Point, f64)>,
-        bounds: (Point, Point),
-        out: &mut [f64],
-    );
-    /// The cell's bounding box, for the adaptive route's triangles.
-    fn set_bounds(&mut self, bounds: (Point, Point));
-    /// Hand over whatever is still buffered (the chunked batched route); `run` calls it
-    /// once the rule's points are all out.
-    #[inline(always)]
-    fn finish(&mut self, out: &mut [f64]) {
-        let _ = out;
-    }
 }
 
 // Everything the batched route reaches from `run` is `#[inline(always)]`, so that
@@ -342,5 +309,65 @@ fn paper_grid<I: Integrand>(
         evaluations,
         error_estimate: None,
         at_floor: false,
+    }
+}
+
+impl Rule {
+    /// This rule as it applies to `cell` for a density with `scale` (`None`: the density
+    /// has no known length scale).
+    ///
+    /// - [`Rule::Auto`] with a scale: the cheapest fixed rule meeting the a-priori bound
+    ///   ([`Choice`](crate::Choice)), or, where no degree up to 30 with up to
+    ///   [`MAX_LEVELS`](crate::MAX_LEVELS) subdivisions
+    ///   does, the adaptive rule at `tolerance / 2`; without a scale, that adaptive rule.
+    /// - [`Rule::Adaptive`] with a scale: the same rule, told the density's part of the
+    ///   round-off floor (so that it stops there).
+    /// - Any other rule: itself.
+    ///
+    /// An invalid tolerance stays invalid (integrating reports it).
+    ///
+    /// # Example
+    /// ```
+    /// use ladybug_geometry::ConvexPolygon;
+    /// use ladybug_quadrature::{DensityScale, GaussianTerm, Rule};
+    /// use ladybug_geometry::Point;
+    /// let terms = [GaussianTerm { mean: Point::new(0.5, 0.5), sigma: 0.18, peak: 100.0 }];
+    /// let scale = DensityScale { offset: 0.0, terms: &terms };
+    /// let chosen = |c: &ConvexPolygon| match Rule::auto(1e-10).unwrap().for_cell(c.view(), Some(&scale)) {
+    ///     Rule::Cell(r) => r.choice().map(|c| (c.degree(), c.levels())),
+    ///     _ => None,
+    /// };
+    /// // A cell small against σ gets a low degree, the whole square a high one.
+    /// let (small, _) = chosen(&ConvexPolygon::rectangle(0.5, 0.5, 0.51, 0.51).unwrap()).unwrap();
+    /// let (large, levels) = chosen(&ConvexPolygon::unit_square()).unwrap();
+    /// assert!(small <= 6 && (levels > 0 || large >= 20));
+    /// ```
+    pub fn for_cell(&self, cell: PolygonView<'_>, scale: Option<&DensityScale<'_>>) -> Rule {
+        let valid = |t: f64| t.is_finite() && t > 0.0;
+        match (*self, scale) {
+            (Rule::Auto { tolerance }, Some(scale)) if valid(tolerance) => {
+                match CellRule::auto(cell.vertices(), scale, tolerance) {
+                    Some(c) => Rule::Cell(c),
+                    None => Rule::Adaptive {
+                        tolerance: 0.5 * tolerance,
+                        max_evaluations: ADAPTIVE_BUDGET,
+                    }
+                    .for_cell(cell, Some(scale)),
+                }
+            }
+            (
+                Rule::Adaptive {
+                    tolerance,
+                    max_evaluations,
+                },
+                Some(scale),
+            ) if valid(tolerance) && scale.is_valid() => Rule::Cell(CellRule::adaptive(
+                cell.vertices(),
+                scale,
+                tolerance,
+                max_evaluations,
+            )),
+            (rule, _) => rule,
+        }
     }
 }
