@@ -41,13 +41,32 @@ fn paper_exact(cell: PolygonView<'_>, p: Point) -> (f64, Point, f64) {
     (m, Point::from(l / m), c)
 }
 
-fn monomial_by_rule(cell: PolygonView<'_>, rule: &Rule, o: Point, a: i32, b: i32) -> f64 {
-    let mut out = [0.0];
+/// The monomials `(x − o_x)^a (y − o_y)^b` with `a + b ≤ degree` (in the order of
+/// [`monomials`]) integrated by `rule`, all in one pass over its points: each
+/// accumulator receives `w · (x − o_x)^a · (y − o_y)^b` point by point, the same
+/// operations in the same order as a pass per monomial, so the same sums.
+fn monomials_by_rule(cell: PolygonView<'_>, rule: &Rule, o: Point, degree: u32) -> Vec<f64> {
+    let exponents = monomials(degree);
+    let mut out = vec![0.0; exponents.len()];
     integrate(cell, rule, &mut out, |q, w, acc: &mut [f64]| {
-        acc[0] += w * (q.x - o.x).powi(a) * (q.y - o.y).powi(b);
+        let (mut xp, mut yp) = ([0.0f64; 31], [0.0f64; 31]);
+        for k in 0..=degree as usize {
+            xp[k] = (q.x - o.x).powi(k as i32);
+            yp[k] = (q.y - o.y).powi(k as i32);
+        }
+        for (s, &(a, b)) in acc.iter_mut().zip(&exponents) {
+            *s += w * xp[a as usize] * yp[b as usize];
+        }
     })
     .unwrap();
-    out[0]
+    out
+}
+
+/// The exponents `(a, b)` with `a + b ≤ degree`, `a` outer, `b` inner.
+fn monomials(degree: u32) -> Vec<(u32, u32)> {
+    (0..=degree)
+        .flat_map(|a| (0..=degree - a).map(move |b| (a, b)))
+        .collect()
 }
 
 /// Monomials about the polygon's centroid `o` are bounded by `R^(a+b)` with R the largest
@@ -69,15 +88,19 @@ proptest! {
     fn triangle_rules_are_exact_to_their_degree(q in convex_polygon()) {
         let cell = q.view();
         let o = cell.centroid();
+        // Green's theorem once per monomial (it does not depend on the rule).
+        let exact: std::collections::HashMap<(u32, u32), f64> = monomials(30)
+            .into_iter()
+            .map(|(a, b)| ((a, b), monomial_moment(cell, o, a, b)))
+            .collect();
         for degree in 1..=30u32 {
             let rule = Rule::triangle(degree).unwrap();
-            for a in 0..=degree as i32 {
-                for b in 0..=(degree as i32 - a) {
-                    let exact = monomial_moment(cell, o, a as u32, b as u32);
-                    let got = monomial_by_rule(cell, &rule, o, a, b);
-                    prop_assert!((got - exact).abs() <= monomial_tolerance(cell, o, a, b),
-                        "degree {} monomial x^{} y^{}: {} vs {}", degree, a, b, got, exact);
-                }
+            let got = monomials_by_rule(cell, &rule, o, degree);
+            for (&(a, b), got) in monomials(degree).iter().zip(got) {
+                let exact = exact[&(a, b)];
+                let tolerance = monomial_tolerance(cell, o, a as i32, b as i32);
+                prop_assert!((got - exact).abs() <= tolerance,
+                    "degree {} monomial x^{} y^{}: {} vs {}", degree, a, b, got, exact);
             }
         }
     }
@@ -501,11 +524,16 @@ mod auto_rule {
             Rule::auto(DEFAULT_TOLERANCE).unwrap(),
         ];
         let mut checked = 0usize;
+        // The cells are independent: split over the cores (each chunk's checks as in one
+        // loop; a failed assertion in a chunk fails the test when the scope joins).
+        let threads = std::thread::available_parallelism().map_or(1, |t| t.get());
         for (name, phi) in paper_densities() {
             let scale = phi.length_scales().expect("a Gaussian density has a scale");
             for (p, v) in &partitions {
                 let n = p.len();
-                for (i, &pi) in p.iter().enumerate() {
+                let check = |i: usize| -> usize {
+                    let pi = p[i];
+                    let mut checked = 0;
                     let cell = v.cell(i);
                     let (mass, centroid) = if n <= 1000 || i % 997 == 0 {
                         exact(cell.vertices(), &scale)
@@ -537,7 +565,21 @@ mod auto_rule {
                         );
                         checked += 1;
                     }
-                }
+                    checked
+                };
+                let chunk = n.div_ceil(threads);
+                checked += std::thread::scope(|s| {
+                    let workers: Vec<_> = (0..n)
+                        .step_by(chunk)
+                        .map(|start| {
+                            s.spawn(move || (start..n.min(start + chunk)).map(check).sum::<usize>())
+                        })
+                        .collect();
+                    workers
+                        .into_iter()
+                        .map(|w| w.join().unwrap())
+                        .sum::<usize>()
+                });
             }
         }
         assert_eq!(checked, 2 * 2 * (10 + 1000 + 100_000));

@@ -205,66 +205,68 @@ fn runs_are_deterministic() {
 
 #[test]
 fn reproduce_is_identical_for_any_thread_count() {
+    // Two runs: one thread with the figures, two threads with `--figures none`. Their
+    // summaries must be the same bytes: that covers both the thread count and the figures
+    // (neither may change a number); either difference alone fails the comparison.
     let dir = tempfile::tempdir().unwrap();
-    let mut summaries = Vec::new();
-    for threads in ["1", "2"] {
-        let out = dir.path().join(threads);
-        let o = Command::new(env!("CARGO_BIN_EXE_ladybug"))
-            .args([
-                "reproduce",
-                "--seeds",
-                "2",
-                "--quiet",
-                "--out",
-                out.to_str().unwrap(),
-            ])
-            .env("RAYON_NUM_THREADS", threads)
-            .output()
-            .unwrap();
-        assert!(o.status.success(), "{}", stderr(&o));
-        let s = std::fs::read(out.join("summary.json")).unwrap();
-        let v: serde_json::Value = serde_json::from_slice(&s).unwrap();
-        for name in [
-            "nonadaptive-basic",
-            "nonadaptive-ladybug",
-            "adaptive-basic",
-            "adaptive-ladybug",
-        ] {
-            assert_eq!(v[name]["seeds"].as_array().unwrap().len(), 2);
-        }
-        assert!(out.join("report.md").is_file());
-        assert!(
-            out.join("figures/adaptive-ladybug-configuration.png")
-                .is_file()
-        );
-        summaries.push(s);
-    }
-    // The same with --figures none: no figures, a report without them, the same summary;
-    // and the headline on stdout.
-    let out = dir.path().join("none");
-    let o = ladybug(&[
-        "reproduce",
-        "--seeds",
-        "2",
-        "--figures",
-        "none",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let one = dir.path().join("1");
+    let o = Command::new(env!("CARGO_BIN_EXE_ladybug"))
+        .args([
+            "reproduce",
+            "--seeds",
+            "2",
+            "--quiet",
+            "--out",
+            one.to_str().unwrap(),
+        ])
+        .env("RAYON_NUM_THREADS", "1")
+        .output()
+        .unwrap();
     assert!(o.status.success(), "{}", stderr(&o));
-    assert!(!out.join("figures").exists());
-    let report = std::fs::read_to_string(out.join("report.md")).unwrap();
-    assert!(report.contains("| final cost H |") && !report.contains("## Figures"));
-    assert_eq!(
-        std::fs::read(out.join("summary.json")).unwrap(),
-        summaries[0]
+    let summary = std::fs::read(one.join("summary.json")).unwrap();
+    let v: serde_json::Value = serde_json::from_slice(&summary).unwrap();
+    for name in [
+        "nonadaptive-basic",
+        "nonadaptive-ladybug",
+        "adaptive-basic",
+        "adaptive-ladybug",
+    ] {
+        assert_eq!(v[name]["seeds"].as_array().unwrap().len(), 2);
+    }
+    assert!(one.join("report.md").is_file());
+    assert!(
+        one.join("figures/adaptive-ladybug-configuration.png")
+            .is_file()
     );
+    let report = std::fs::read_to_string(one.join("report.md")).unwrap();
+    assert!(report.contains("## Figures"));
+    assert!(stdout(&o).is_empty(), "--quiet printed: {}", stdout(&o));
+
+    let two = dir.path().join("2");
+    let o = Command::new(env!("CARGO_BIN_EXE_ladybug"))
+        .args([
+            "reproduce",
+            "--seeds",
+            "2",
+            "--figures",
+            "none",
+            "--out",
+            two.to_str().unwrap(),
+        ])
+        .env("RAYON_NUM_THREADS", "2")
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    // No figures, a report without them, and the headline on stdout.
+    assert!(!two.join("figures").exists());
+    let report = std::fs::read_to_string(two.join("report.md")).unwrap();
+    assert!(report.contains("| final cost H |") && !report.contains("## Figures"));
     for name in ["nonadaptive-basic", "adaptive-ladybug", "report.md"] {
         assert!(stdout(&o).contains(name), "{}", stdout(&o));
     }
-    assert_eq!(
-        summaries[0], summaries[1],
-        "summary.json depends on the thread count"
+    assert!(
+        std::fs::read(two.join("summary.json")).unwrap() == summary,
+        "summary.json differs between 1 thread with figures and 2 threads without"
     );
 }
 
