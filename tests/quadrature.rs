@@ -535,7 +535,7 @@ mod auto_rule {
                     let pi = p[i];
                     let mut checked = 0;
                     let cell = v.cell(i);
-                    let (mass, centroid) = if n <= 1000 || i % 997 == 0 {
+                    let (mass, centroid) = if n <= 1000 || i.is_multiple_of(997) {
                         exact(cell.vertices(), &scale)
                     } else {
                         let r = coverage_moments(cell, pi, &Rule::triangle(15).unwrap(), |q| {
