@@ -447,3 +447,66 @@ fn semi_implicit_step_matches_the_vector_field() {
         );
     }
 }
+
+/// The rates at a state with some `â_i(j) < a_min` (what an RK4 stage can reach) are
+/// exactly those of the state with only those estimates raised to `a_min` (the discrete
+/// projection of eq. 13, `AdaptiveSystem::evaluate`'s contract), and nothing else of the
+/// state changed: the data integrals `Λ_i`, whose packed entries right after the
+/// estimates are themselves below `a_min` early in a run, must be left as they are.
+/// Both evaluations see the same positions, so the same partition: the same bits.
+#[test]
+fn rates_below_a_min_are_those_of_the_projected_estimates() {
+    let m = 5;
+    let b = block_len(m);
+    let a = [0.1, 40.0, 0.1, 0.1, 60.0];
+    let gains =
+        AdaptationGains::new(5.0, vec![1.0; 5], 0.1, DataWeight::SpeedSquared, 0.0).unwrap();
+    let mut s = sim(6, 16, &a, gains, 5.0)
+        .unwrap()
+        .integrator(AdaptiveIntegrator::Explicit(Integrator::Rk4))
+        .dt(0.005)
+        .build()
+        .unwrap();
+    for _ in 0..20 {
+        s.step().unwrap();
+    }
+    let mut below = s.state().to_vec();
+    let mut projected = below.clone();
+    let mut small_lambda_entries = 0;
+    for (i, (lo, hi)) in below
+        .chunks_exact_mut(b)
+        .zip(projected.chunks_exact_mut(b))
+        .enumerate()
+    {
+        // Two estimates per robot below a_min (one far below, one just below), in
+        // different components from robot to robot.
+        for (j, v) in [(i % m, 0.02), ((i + 2) % m, 0.0999)] {
+            lo[2 + j] = v;
+            hi[2 + j] = 0.1;
+        }
+        small_lambda_entries += lo[2 + m..2 + 2 * m]
+            .iter()
+            .filter(|&&l| l > 0.0 && l < 0.1)
+            .count();
+    }
+    // What makes the test discriminating: Λ entries in 0 < Λ < a_min just after the
+    // estimates (a clamp over too wide a range would raise them and change every rate).
+    assert!(
+        small_lambda_entries > 0,
+        "no packed Λ entry in (0, a_min): the run is too long"
+    );
+    s.set_state(&below).unwrap();
+    let from_below = s.evaluate().unwrap().to_vec();
+    s.set_state(&projected).unwrap();
+    let from_projected = s.evaluate().unwrap().to_vec();
+    assert_eq!(from_below.len(), from_projected.len());
+    for (k, (x, y)) in from_below.iter().zip(&from_projected).enumerate() {
+        assert_eq!(
+            x.to_bits(),
+            y.to_bits(),
+            "rate {k} (robot {}, entry {}): {x} vs {y}",
+            k / b,
+            k % b
+        );
+    }
+}
