@@ -1,7 +1,4 @@
-//! The property and invariant suites live in this package's test targets (one file per
-//! crate or capability, e.g. `geometry.rs`); this library holds no code.
-
-/// The library section of `docs/guide.md`, whose Rust examples run here as doctests
-/// (`cargo test -p ladybug-invariants --doc`).
-#[doc = include_str!("../docs/guide.md")]
-pub mod guide {}
+//! The property and invariant suites live in this package's test targets: `suites.rs`
+//! (one module per crate or capability, e.g. `geometry.rs`, in one binary, so that the
+//! whole workspace is linked into it once) and `allocations.rs` (its own binary: it
+//! installs a counting global allocator). This library holds no code.

@@ -70,3 +70,10 @@ pub enum SimError {
         time: f64,
     },
 }
+
+/// The library section of `docs/guide.md`, whose Rust examples run as doctests of this
+/// crate (`cargo test -p ladybug-simulator --doc`): it builds on every crate up to this
+/// one. Only under `cfg(doctest)`, so not part of the API.
+#[cfg(doctest)]
+#[doc = include_str!("../../../docs/guide.md")]
+pub struct Guide;
