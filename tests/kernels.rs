@@ -1451,6 +1451,25 @@ proptest! {
     }
 }
 
+/// A network larger than the learner's fixed lanes (m = 26 > 16: a 5×5 grid and the
+/// constant), so `F_i`, `F_i â_i` and `Λ_i â_i` take the general (heap-scratch) route
+/// of `learner_products`; the paper's m = 10 and the suites' m = 5 take the lanes.
+#[test]
+fn robot_rates_match_plain_beyond_the_lanes() {
+    let q = ConvexPolygon::unit_square();
+    let net = BasisNetwork::grid(&q, 5, 5, 0.2, ConstantTerm::Included).unwrap();
+    assert!(net.len() > 16, "m = {} takes the lanes", net.len());
+    let robots = seeded_points(&q, 12, 0x1a2e);
+    let mut rng = Rng::new(0x26);
+    let a: Vec<f64> = (0..net.len()).map(|_| rng.range(0.1, 20.0)).collect();
+    for dt in [None, Some(0.05)] {
+        let (_, caught) = check_robot_rates(&net, &a, &robots, &Rule::default(), dt).unwrap();
+        if dt.is_none() {
+            assert_eq!(caught, 2 * robots.len(), "a wrong K_gain would pass");
+        }
+    }
+}
+
 /// The adaptive rule through robot_rates (the batched adaptive route).
 #[test]
 fn robot_rates_match_plain_adaptive_rule() {
