@@ -780,6 +780,12 @@ fn cut_cases(q: &ConvexPolygon) -> Vec<CutCase> {
             "basis 5x5 grid (separable)",
             BasisNetwork::grid(q, 5, 5, 0.2, ConstantTerm::Included).unwrap(),
         ),
+        // 18 Gaussians, 3 + 6 factors: separable with one axis short and one long (the
+        // factor buffers are sized by the longer axis).
+        (
+            "basis 3x6 grid (separable, unequal axes)",
+            BasisNetwork::grid(q, 3, 6, 0.2, ConstantTerm::Included).unwrap(),
+        ),
         // 4 Gaussians, 2 + 2 factors: not worth it, the direct path (Euclidean cut-off).
         (
             "basis 2x2 grid (direct)",
@@ -792,10 +798,10 @@ fn cut_cases(q: &ConvexPolygon) -> Vec<CutCase> {
         ),
     ];
     for (name, net) in nets {
-        // On the 5 × 5 grid (spacing 2 < 2 · 8σ) every cell has a near Gaussian that
-        // dwarfs both the floor and what is skipped, so the cut-off acts there but below
-        // the rounding; on the other two, cells beyond 8σ of everything exist.
-        let tiny_floor = !name.starts_with("basis 5x5");
+        // On the 5 × 5 and 3 × 6 grids (spacing < 2 · 8σ) every cell has a near Gaussian
+        // that dwarfs both the floor and what is skipped, so the cut-off acts there but
+        // below the rounding; on the other two, cells beyond 8σ of everything exist.
+        let tiny_floor = !(name.starts_with("basis 5x5") || name.starts_with("basis 3x6"));
         let mut a = vec![1e-9];
         a.extend((1..net.len()).map(|_| rng.range(0.5, 5.0)));
         let terms = net
