@@ -447,3 +447,59 @@ proptest! {
         }
     }
 }
+
+/// `GaussianMixture::lower_bound_on` is the documented bound `c + max_j w_j min_Q G_j`:
+/// a Gaussian's minimum over a convex polygon is at the vertex farthest from its centre,
+/// computed here from the formula written out (libm's `exp`), and the point returned is
+/// that vertex. The best term comes first and a heavier but far one last, so a bound that
+/// kept the last term, or ranked terms by weight, would be far lower. And it is a lower
+/// bound of φ on a 101 × 101 sample of Q.
+#[test]
+fn mixture_lower_bound_is_the_best_vertex_bound() {
+    let q = ConvexPolygon::unit_square();
+    let gs = vec![
+        Gaussian {
+            mean: Point::new(0.4, 0.6),
+            sigma: 0.5,
+            weight: 1.0,
+        },
+        Gaussian {
+            mean: Point::new(3.0, 3.0),
+            sigma: 0.8,
+            weight: 10.0,
+        },
+    ];
+    let offset = 0.05;
+    let phi = GaussianMixture::new(offset, gs.clone()).unwrap();
+    let written = |g: &Gaussian, p: Point| {
+        g.weight * (-(p - g.mean).norm_squared() / (2.0 * g.sigma * g.sigma)).exp()
+            / (g.sigma * (2.0 * std::f64::consts::PI).sqrt())
+    };
+    let (mut expected, mut expected_at) = (0.0f64, q.centroid());
+    for g in &gs {
+        for &v in q.vertices() {
+            let at_v = q.vertices().iter().all(|&u| written(g, v) <= written(g, u));
+            if at_v && written(g, v) > expected {
+                (expected, expected_at) = (written(g, v), v);
+            }
+        }
+    }
+    expected += offset;
+    let (bound, at) = phi.lower_bound_on(&q);
+    // The library's exp and normalisation against libm's: a few ulps.
+    assert!(
+        (bound - expected).abs() <= 1e-14 * expected,
+        "bound {bound} vs c + max_j w_j min G_j = {expected}"
+    );
+    assert_eq!(at, expected_at);
+    for i in 0..=100 {
+        for j in 0..=100 {
+            let p = Point::new(f64::from(i) / 100.0, f64::from(j) / 100.0);
+            assert!(
+                phi.value(p) >= bound,
+                "phi({p:?}) = {} < {bound}",
+                phi.value(p)
+            );
+        }
+    }
+}
