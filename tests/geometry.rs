@@ -158,30 +158,21 @@ proptest! {
         (q, g) in region_and_generators(150),
         steps in proptest::collection::vec((0.0f64..3.0, any::<u64>()), 1..6),
     ) {
-        let mut carried = check(&q, &g)?;
-        let mut p = g.clone();
-        let spacing = (q.area() / g.len() as f64).sqrt();
-        for (size, seed) in steps {
-            let mut s = seed | 1;
-            for x in p.iter_mut() {
-                let mut next = || {
-                    s ^= s << 13;
-                    s ^= s >> 7;
-                    s ^= s << 17;
-                    (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-                };
-                let (dx, dy) = (next(), next());
-                *x = q.closest_point(*x + Vector::new(dx, dy) * (size * size * spacing));
-            }
-            let fresh = check(&q, &p)?;
-            carried.recompute(&q, &p).map_err(|e| TestCaseError::fail(e.to_string()))?;
-            for i in 0..p.len() {
-                prop_assert_eq!(carried.cell(i).vertices(), fresh.cell(i).vertices());
-                prop_assert_eq!(carried.neighbors(i), fresh.neighbors(i));
-                prop_assert_eq!(carried.touches_boundary(i), fresh.touches_boundary(i));
-            }
-            agree_with_oracle(&q, &p, &carried)?;
-        }
+        carried_matches_fresh(&q, &g, &steps)?;
+    }
+
+    // The same at 1000× the coordinates (a region of kilometres in metres): the carried
+    // route's safety test compares squared areas with squared displacements times
+    // squared lengths, so it must hold at any scale, not only near the unit square.
+    #[test]
+    fn carried_partitions_match_fresh_ones_at_scale(
+        (q, g) in region_and_generators(150),
+        steps in proptest::collection::vec((0.0f64..3.0, any::<u64>()), 1..6),
+    ) {
+        let scale = |p: &Point| Point::new(1000.0 * p.x, 1000.0 * p.y);
+        let q = ConvexPolygon::new(&q.vertices().iter().map(scale).collect::<Vec<_>>()).unwrap();
+        let g: Vec<Point> = g.iter().map(scale).collect();
+        carried_matches_fresh(&q, &g, &steps)?;
     }
 
     #[test]
@@ -853,4 +844,41 @@ fn carried_lattices_match_the_oracle() {
         agree_with_oracle(&q, &p, &v).unwrap();
     }
     assert!(carried >= 8, "only {carried} of 11 steps carried");
+}
+
+/// The body of `carried_partitions_match_fresh_ones`: `steps` random moves (size, seed)
+/// of the generators, each step's carried partition against a fresh one (bit for bit)
+/// and the oracle.
+fn carried_matches_fresh(
+    q: &ConvexPolygon,
+    g: &[Point],
+    steps: &[(f64, u64)],
+) -> Result<(), TestCaseError> {
+    let mut carried = check(q, g)?;
+    let mut p = g.to_vec();
+    let spacing = (q.area() / g.len() as f64).sqrt();
+    for &(size, seed) in steps {
+        let mut s = seed | 1;
+        for x in p.iter_mut() {
+            let mut next = || {
+                s ^= s << 13;
+                s ^= s >> 7;
+                s ^= s << 17;
+                (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+            };
+            let (dx, dy) = (next(), next());
+            *x = q.closest_point(*x + Vector::new(dx, dy) * (size * size * spacing));
+        }
+        let fresh = check(q, &p)?;
+        carried
+            .recompute(q, &p)
+            .map_err(|e| TestCaseError::fail(e.to_string()))?;
+        for i in 0..p.len() {
+            prop_assert_eq!(carried.cell(i).vertices(), fresh.cell(i).vertices());
+            prop_assert_eq!(carried.neighbors(i), fresh.neighbors(i));
+            prop_assert_eq!(carried.touches_boundary(i), fresh.touches_boundary(i));
+        }
+        agree_with_oracle(q, &p, &carried)?;
+    }
+    Ok(())
 }

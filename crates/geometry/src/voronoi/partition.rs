@@ -226,7 +226,7 @@ impl VoronoiPartition {
         self.generators.extend_from_slice(generators);
         let n = generators.len();
         self.slot_of.resize(n, (0, 0));
-        if n >= DELAUNAY_MIN_GENERATORS {
+        if n >= DELAUNAY_MIN_GENERATORS && !grid_forced() {
             // Carry the last triangulation to the new positions when it was made for the
             // same region (and, checked by the update, the same number of generators);
             // else, or when the update gives up or its result fails the cell pass's
@@ -421,5 +421,112 @@ impl VoronoiPartition {
             .filter(|(_, s)| **s == EdgeSource::Generator(j))
             .map(|(k, _)| edge_length2(v, k).sqrt())
             .sum()
+    }
+}
+
+// The bucket-grid route is the fallback when the triangulation cannot be used (fewer
+// than three generators, or a failed build): the unit tests below force it on layouts
+// the triangulation handles, to check it against the Delaunay route. Test builds only.
+#[cfg(test)]
+thread_local! {
+    static FORCE_GRID: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+/// Whether this thread's partitions must take the grid route (unit tests only).
+#[inline]
+fn grid_forced() -> bool {
+    #[cfg(test)]
+    return FORCE_GRID.with(std::cell::Cell::get);
+    #[cfg(not(test))]
+    false
+}
+
+#[cfg(test)]
+mod grid_route_tests {
+    use super::{FORCE_GRID, Route};
+    use crate::{ConvexPolygon, Point, VoronoiPartition};
+
+    /// Random points (xorshift, seeded) in the box of `q` that lie inside it.
+    fn points_in(q: &ConvexPolygon, n: usize, seed: u64) -> Vec<Point> {
+        let (mut lo, mut hi) = (q.vertices()[0], q.vertices()[0]);
+        for v in q.vertices() {
+            lo = Point::new(lo.x.min(v.x), lo.y.min(v.y));
+            hi = Point::new(hi.x.max(v.x), hi.y.max(v.y));
+        }
+        let mut s = seed | 1;
+        let mut next = || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            (s >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut out = Vec::with_capacity(n);
+        while out.len() < n {
+            let p = Point::new(lo.x + (hi.x - lo.x) * next(), lo.y + (hi.y - lo.y) * next());
+            if q.contains(p) && !q.on_boundary(p) {
+                out.push(p);
+            }
+        }
+        out
+    }
+
+    /// The grid route (forced) and the Delaunay route give the same partition: the
+    /// same neighbours, and the same cells vertex for vertex (each vertex of one within
+    /// 1e-12 of the region's size of a vertex of the other: the two routes clip in
+    /// different orders, so they round differently), on random layouts of 2 to 2000
+    /// robots in a square, a thin rectangle and a triangle. Two independent algorithms:
+    /// the grid clips Q by the sites its rings find within each cell's security radius,
+    /// the Delaunay route reads the cells off the triangulation.
+    #[test]
+    fn grid_route_matches_the_delaunay_route() {
+        let regions = [
+            ConvexPolygon::unit_square(),
+            ConvexPolygon::new(&[
+                Point::new(0.0, 0.0),
+                Point::new(40.0, 0.0),
+                Point::new(40.0, 1.0),
+                Point::new(0.0, 1.0),
+            ])
+            .unwrap(),
+            ConvexPolygon::new(&[
+                Point::new(-1.0, -1.0),
+                Point::new(2.0, -0.5),
+                Point::new(0.3, 1.7),
+            ])
+            .unwrap(),
+        ];
+        for (r, q) in regions.iter().enumerate() {
+            let tol = 1e-12 * q.scale();
+            for (n, seed) in [(3usize, 1u64), (40, 2), (500, 3), (2000, 4)] {
+                let g = points_in(q, n, seed + 10 * r as u64);
+                let delaunay = VoronoiPartition::new(q, &g).unwrap();
+                assert_eq!(delaunay.route(), Route::Delaunay);
+                FORCE_GRID.with(|f| f.set(true));
+                let grid = VoronoiPartition::new(q, &g);
+                FORCE_GRID.with(|f| f.set(false));
+                let grid = grid.unwrap();
+                assert_eq!(grid.route(), Route::Grid);
+                for i in 0..n {
+                    assert_eq!(
+                        grid.neighbors(i),
+                        delaunay.neighbors(i),
+                        "region {r}, n {n}, cell {i}"
+                    );
+                    let (a, b) = (grid.cell(i).vertices(), delaunay.cell(i).vertices());
+                    assert_eq!(
+                        a.len(),
+                        b.len(),
+                        "region {r}, n {n}, cell {i}: {a:?} vs {b:?}"
+                    );
+                    for p in a {
+                        assert!(
+                            b.iter().any(|v| (v - p).norm() <= tol),
+                            "region {r}, n {n}, cell {i}: grid vertex {p:?} not in {b:?}"
+                        );
+                    }
+                    assert_eq!(grid.touches_boundary(i), delaunay.touches_boundary(i));
+                }
+            }
+        }
     }
 }
