@@ -353,6 +353,45 @@ fn paper_grid_interpretation() {
     assert!(m.mass > 0.0);
 }
 
+/// `Report::evaluations` is what it says, the number of integrand evaluations: counted
+/// here by the integrand itself, for triangle rules of every degree, the paper's grid,
+/// the adaptive rule and the accuracy-driven rule, on polygons of 3 to 8 vertices.
+#[test]
+fn reports_count_the_integrand_evaluations() {
+    let polygons: Vec<ConvexPolygon> = (3..=8)
+        .map(|k| {
+            let v: Vec<Point> = (0..k)
+                .map(|j| {
+                    let t = std::f64::consts::TAU * (j as f64 + 0.3) / k as f64;
+                    Point::new(0.4 + 0.3 * t.cos(), 0.5 + 0.25 * t.sin())
+                })
+                .collect();
+            ConvexPolygon::new(&v).unwrap()
+        })
+        .collect();
+    let mut rules: Vec<Rule> = (1..=30).map(|d| Rule::triangle(d).unwrap()).collect();
+    rules.push(Rule::PaperGrid);
+    rules.push(Rule::adaptive(1e-9).unwrap());
+    rules.push(Rule::auto(1e-10).unwrap());
+    for q in &polygons {
+        for rule in &rules {
+            let mut calls = 0usize;
+            let mut out = [0.0];
+            let report = integrate(q.view(), rule, &mut out, |p, w, acc: &mut [f64]| {
+                calls += 1;
+                acc[0] += w * paper_phi(p);
+            })
+            .unwrap();
+            assert_eq!(
+                report.evaluations,
+                calls,
+                "{rule:?} on {} vertices",
+                q.vertices().len()
+            );
+        }
+    }
+}
+
 #[test]
 fn errors_are_typed() {
     let q = ConvexPolygon::unit_square();
