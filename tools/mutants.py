@@ -11,6 +11,7 @@ that matter: the mutated crate's own tests and the invariant suites of the
     python3 tools/mutants.py sample [--seed S] [--per-crate N]   # draw, write the sample
     python3 tools/mutants.py run [--crate C] [--shard K/N]       # run it (or one shard)
     python3 tools/mutants.py run --dry-run ...                   # print the commands only
+    python3 tools/mutants.py run --names missed.txt              # rerun named ones (after new tests)
     python3 tools/mutants.py summary [DIR ...]                   # markdown table of results
 
 Why `--test-package` five times: in cargo-mutants 27.1 `--test-package P` replaces the
@@ -263,6 +264,16 @@ def cmd_run(args):
         of_c = [s for s in sample if package_of(s) == c]
         mine += [s for i, s in enumerate(of_c) if i % n == k]
     tag = f"shard-{k}of{n}" + (f"-{args.crate.removeprefix('ladybug-')}" if args.crate else "")
+    if args.names:
+        # A rerun of named sampled mutants (e.g. the missed ones, after new tests): its
+        # results replace theirs in `summary`, which reads the runs oldest first.
+        wanted = [l.strip().strip("`- ") for l in Path(args.names).read_text().splitlines()]
+        wanted = [w for w in wanted if w and not w.startswith("#")]
+        unknown = [w for w in wanted if w not in sample]
+        if unknown:
+            sys.exit(f"--names: {len(unknown)} names are not in the sample (first: {unknown[0]})")
+        mine = [s for s in mine if s in set(wanted)]
+        tag = "rerun-" + time.strftime("%Y%m%d-%H%M%S")
     out_dir = OUT / tag
     # cargo-mutants' scratch copies build in target/mutants-build, which nothing else
     # uses: the unit hashes of workspace crates do not depend on the tree's path and
@@ -309,7 +320,10 @@ OUTCOME_COLUMN = {
 
 
 def cmd_summary(args):
-    dirs = [Path(d) for d in args.dirs] or sorted(OUT.glob("*/mutants.out"))
+    # Oldest first, so that a later run (a rerun after new tests) replaces a mutant's result.
+    dirs = [Path(d) for d in args.dirs] or sorted(
+        OUT.glob("*/mutants.out"), key=lambda d: (d / "outcomes.json").stat().st_mtime
+    )
     sample = set(read_sample(args.sample))
     results, baselines = {}, []  # name -> (package, outcome, seconds); a rerun replaces
     for d in dirs:
@@ -384,6 +398,7 @@ def main():
     r.add_argument("--timeout-multiplier", type=float, default=3.0, help="test timeout = this x the unmutated test time ...")
     r.add_argument("--minimum-test-timeout", type=float, default=120.0, help="... but at least this many seconds")
     r.add_argument("--build-timeout", type=float, default=1800.0, help="per-mutant build timeout in seconds")
+    r.add_argument("--names", help="a file of sampled mutant names (one per line, as `summary` lists them): run only those of the shard")
     r.add_argument("--dry-run", action="store_true")
     m = sub.add_parser("summary", help="markdown table from mutants.out/outcomes.json")
     m.add_argument("--sample", default=str(SAMPLE))
