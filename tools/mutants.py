@@ -64,7 +64,6 @@ GROUPS = [
     ("ladybug-geometry", "polygon boundary predicates", r"polygon\.rs$",
      r"::(on_boundary|contains|signed_distance|boundary_tolerance|closest_point|distance_to_boundary)$", 5),
     # quadrature: the batched kernels and the SIMD dispatch (issues 10, 11, 13).
-    # evaluator.rs is a trait declaration: cargo-mutants generates no mutant in it.
     ("ladybug-quadrature", "batched", r"quadrature/src/batched\.rs$", None, 12),
     ("ladybug-quadrature", "simd", r"quadrature/src/simd\.rs$", None, 8),
     ("ladybug-quadrature", "auto", r"quadrature/src/auto\.rs$", None, 12),
