@@ -31,7 +31,7 @@ mod insertion;
 mod predicates;
 mod removal;
 #[cfg(test)]
-mod tests;
+pub(crate) mod tests;
 mod update;
 
 use crate::{ConvexPolygon, HalfPlane, Point, Vector};

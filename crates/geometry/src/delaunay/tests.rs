@@ -5,7 +5,9 @@ use super::predicates::{coord, orient};
 use super::*;
 use robust::incircle;
 
-fn pseudo_random(n: usize, mut s: u64) -> Vec<Point> {
+/// `n` points of the unit square from xorshift64 with state `s` (also the grid route's
+/// test layouts, `voronoi/partition.rs`).
+pub(crate) fn pseudo_random(n: usize, mut s: u64) -> Vec<Point> {
     let mut next = || {
         s ^= s << 13;
         s ^= s >> 7;

@@ -444,29 +444,25 @@ fn grid_forced() -> bool {
 #[cfg(test)]
 mod grid_route_tests {
     use super::{FORCE_GRID, Route};
+    use crate::delaunay::tests::pseudo_random;
     use crate::{ConvexPolygon, Point, VoronoiPartition};
 
-    /// Random points (xorshift, seeded) in the box of `q` that lie inside it.
+    /// `n` points strictly inside `q`: [`pseudo_random`]'s points of the unit square
+    /// mapped onto the box of `q`, those outside `q` or on its boundary dropped.
     fn points_in(q: &ConvexPolygon, n: usize, seed: u64) -> Vec<Point> {
         let (mut lo, mut hi) = (q.vertices()[0], q.vertices()[0]);
         for v in q.vertices() {
             lo = Point::new(lo.x.min(v.x), lo.y.min(v.y));
             hi = Point::new(hi.x.max(v.x), hi.y.max(v.y));
         }
-        let mut s = seed | 1;
-        let mut next = || {
-            s ^= s << 13;
-            s ^= s >> 7;
-            s ^= s << 17;
-            (s >> 11) as f64 / (1u64 << 53) as f64
-        };
-        let mut out = Vec::with_capacity(n);
-        while out.len() < n {
-            let p = Point::new(lo.x + (hi.x - lo.x) * next(), lo.y + (hi.y - lo.y) * next());
-            if q.contains(p) && !q.on_boundary(p) {
-                out.push(p);
-            }
-        }
+        // The box of a triangle holds it at least half: 4n tries are plenty.
+        let out: Vec<Point> = pseudo_random(4 * n, seed)
+            .into_iter()
+            .map(|u| Point::new(lo.x + (hi.x - lo.x) * u.x, lo.y + (hi.y - lo.y) * u.y))
+            .filter(|&p| q.contains(p) && !q.on_boundary(p))
+            .take(n)
+            .collect();
+        assert_eq!(out.len(), n);
         out
     }
 
