@@ -1,7 +1,8 @@
 //! No allocation per step in steady state, measured with a counting global allocator.
-//! (This test binary has its own allocator; it runs single-threaded in the allocation
-//! window by installing a 1-thread pool, and after a warm-up so every buffer and
-//! thread-local scratch has reached its size.)
+//! (This test binary has its own allocator and no test harness, so nothing else of the
+//! process runs while it counts; it runs single-threaded in the allocation window by
+//! installing a 1-thread pool, and after a warm-up so every buffer and thread-local
+//! scratch has reached its size.)
 
 use ladybug_adaptation::AdaptiveSimulation;
 use ladybug_control::{Integrator, NonAdaptiveSimulation};
@@ -34,7 +35,13 @@ fn allocations_during(f: impl FnOnce()) -> usize {
     stats.allocations + stats.reallocations
 }
 
-#[test]
+/// Run as a plain program (`harness = false`): a failed check panics, and the binary
+/// exits non-zero, which `cargo test` reports.
+fn main() {
+    steps_allocate_nothing_in_steady_state();
+    println!("test steps_allocate_nothing_in_steady_state ... ok");
+}
+
 fn steps_allocate_nothing_in_steady_state() {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(1)

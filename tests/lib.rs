@@ -1,4 +1,2 @@
-//! The property and invariant suites live in this package's test targets: `suites.rs`
-//! (one module per crate or capability, e.g. `geometry.rs`, in one binary, so that the
-//! whole workspace is linked into it once) and `allocations.rs` (its own binary: it
-//! installs a counting global allocator). This library holds no code.
+//! The property and invariant suites live in this package's test targets (one file per
+//! crate or capability, e.g. `geometry.rs`, one binary each); this library holds no code.
