@@ -4,8 +4,8 @@
 
 use ladybug_control::{
     BasisNetwork, ControlError, GainMatrix, Gaussian, GaussianMixture, Integrator, LadybugLaw,
-    NonAdaptiveSimulation, SensoryFunction, StepBound, coverage_cost, exploration_gains,
-    network_coverage, perpendicular, values_chunk_per_point,
+    NonAdaptiveSimulation, SensoryFunction, StepBound, coverage_cost, effective_exploration_gain,
+    exploration_gains, network_coverage, perpendicular, values_chunk_per_point,
 };
 use ladybug_geometry::{ConvexPolygon, Point, Vector, VoronoiPartition};
 use ladybug_quadrature::{BATCH, DensityScale, PointBatch, Rule};
@@ -502,4 +502,92 @@ fn mixture_lower_bound_is_the_best_vertex_bound() {
             );
         }
     }
+}
+
+/// `Kᵀ` is the adjoint of `K` (eq. 7's gain matrix): `u · (K v) = (Kᵀ u) · v` for every
+/// `u`, `v`, with `K v` from `GainMatrix::apply`. Two products of O(1) numbers, each with
+/// a few roundings: 1e-14 of `|u| |v| (|k| + |f|)`.
+#[test]
+fn gain_matrix_transpose_is_the_adjoint() {
+    let vectors = [
+        Vector::new(1.0, 0.0),
+        Vector::new(0.0, 1.0),
+        Vector::new(0.3, -0.7),
+        Vector::new(-1.9, 0.45),
+        Vector::new(2.5, 3.25),
+    ];
+    for (k, f) in [(1.0, 0.0), (1.0, 10.0), (0.3, -4.0), (2.0, 0.25)] {
+        let gain = GainMatrix { k, f };
+        for u in vectors {
+            for v in vectors {
+                let (left, right) = (u.dot(&gain.apply(v)), gain.apply_transpose(u).dot(&v));
+                assert!(
+                    (left - right).abs() <= 1e-14 * u.norm() * v.norm() * (k.abs() + f.abs()),
+                    "k {k}, f {f}, u {u:?}, v {v:?}: u·Kv = {left}, Kᵀu·v = {right}"
+                );
+            }
+        }
+    }
+}
+
+/// Eq. 10 in continuous time (no step given): `f_i = 0` for a robot on ∂Q, whatever its
+/// error, and `f_i = f` inside; the discrete rule keeps `f` inside for a step that stays
+/// in Q and sets 0 for one that would leave it.
+#[test]
+fn boundary_rule_sets_f_to_zero_on_the_boundary() {
+    let square = ConvexPolygon::unit_square();
+    let triangle = ConvexPolygon::new(&[
+        Point::new(0.0, 0.0),
+        Point::new(2.0, 0.0),
+        Point::new(0.5, 1.5),
+    ])
+    .unwrap();
+    let gain = GainMatrix { k: 1.0, f: 10.0 };
+    let errors = [
+        Vector::new(0.1, 0.0),
+        Vector::new(-0.05, 0.2),
+        Vector::new(0.0, -0.3),
+    ];
+    for q in [&square, &triangle] {
+        let v = q.vertices();
+        for (a, b) in v.iter().zip(v.iter().cycle().skip(1)) {
+            for p in [*a, Point::from((a.coords + b.coords) * 0.5)] {
+                assert!(q.on_boundary(p));
+                for e in errors {
+                    let fi = effective_exploration_gain(q, p, e, gain, None);
+                    assert_eq!(fi, 0.0, "f_i = {fi} at {p:?} on the boundary (e = {e:?})");
+                }
+            }
+        }
+        let inside = q.centroid();
+        for e in errors {
+            assert_eq!(effective_exploration_gain(q, inside, e, gain, None), gain.f);
+            // A step of 1e-3 from the centroid stays in Q: f kept.
+            assert_eq!(
+                effective_exploration_gain(q, inside, e, gain, Some(1e-3)),
+                gain.f
+            );
+            // A step of 100 (|K e| ≥ 0.1 · |K|) leaves it: f dropped.
+            assert_eq!(
+                effective_exploration_gain(q, inside, e, gain, Some(100.0)),
+                0.0
+            );
+        }
+    }
+}
+
+/// A step advances the time by dt: after three steps it is `((0 + dt) + dt) + dt`.
+#[test]
+fn steps_advance_time_by_dt() {
+    let q = ConvexPolygon::unit_square();
+    let dt = 0.013;
+    let mut sim = NonAdaptiveSimulation::builder(&seeded_points(&q, 5, 3))
+        .dt(dt)
+        .build()
+        .unwrap();
+    assert_eq!(sim.time(), 0.0);
+    for _ in 0..3 {
+        sim.step().unwrap();
+    }
+    assert_eq!(sim.time(), ((0.0 + dt) + dt) + dt);
 }
