@@ -534,6 +534,7 @@ fn gain_matrix_transpose_is_the_adjoint() {
 /// error, and `f_i = f` inside; the discrete rule keeps `f` inside for a step that stays
 /// in Q and sets 0 for one that would leave it.
 #[test]
+#[allow(clippy::float_cmp, reason = "the rule returns exactly 0 or f itself")]
 fn boundary_rule_sets_f_to_zero_on_the_boundary() {
     let square = ConvexPolygon::unit_square();
     let triangle = ConvexPolygon::new(&[
@@ -578,6 +579,7 @@ fn boundary_rule_sets_f_to_zero_on_the_boundary() {
 
 /// A step advances the time by dt: after three steps it is `((0 + dt) + dt) + dt`.
 #[test]
+#[allow(clippy::float_cmp, reason = "the same additions in the same order")]
 fn steps_advance_time_by_dt() {
     let q = ConvexPolygon::unit_square();
     let dt = 0.013;
