@@ -209,19 +209,18 @@ fn reproduce_is_identical_for_any_thread_count() {
     // summaries must be the same bytes: that covers both the thread count and the figures
     // (neither may change a number); either difference alone fails the comparison.
     let dir = tempfile::tempdir().unwrap();
+    // `ladybug reproduce --seeds 2 <extra> --out <out>` on `threads` threads.
+    let reproduce = |out: &Path, threads: &str, extra: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_ladybug"))
+            .args(["reproduce", "--seeds", "2"])
+            .args(extra)
+            .args(["--out", out.to_str().unwrap()])
+            .env("RAYON_NUM_THREADS", threads)
+            .output()
+            .unwrap()
+    };
     let one = dir.path().join("1");
-    let o = Command::new(env!("CARGO_BIN_EXE_ladybug"))
-        .args([
-            "reproduce",
-            "--seeds",
-            "2",
-            "--quiet",
-            "--out",
-            one.to_str().unwrap(),
-        ])
-        .env("RAYON_NUM_THREADS", "1")
-        .output()
-        .unwrap();
+    let o = reproduce(&one, "1", &["--quiet"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let summary = std::fs::read(one.join("summary.json")).unwrap();
     let v: serde_json::Value = serde_json::from_slice(&summary).unwrap();
@@ -243,19 +242,7 @@ fn reproduce_is_identical_for_any_thread_count() {
     assert!(stdout(&o).is_empty(), "--quiet printed: {}", stdout(&o));
 
     let two = dir.path().join("2");
-    let o = Command::new(env!("CARGO_BIN_EXE_ladybug"))
-        .args([
-            "reproduce",
-            "--seeds",
-            "2",
-            "--figures",
-            "none",
-            "--out",
-            two.to_str().unwrap(),
-        ])
-        .env("RAYON_NUM_THREADS", "2")
-        .output()
-        .unwrap();
+    let o = reproduce(&two, "2", &["--figures", "none"]);
     assert!(o.status.success(), "{}", stderr(&o));
     // No figures, a report without them, and the headline on stdout.
     assert!(!two.join("figures").exists());

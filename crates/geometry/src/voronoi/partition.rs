@@ -469,7 +469,7 @@ mod grid_route_tests {
     /// The grid route (forced) and the Delaunay route give the same partition: the
     /// same neighbours, and the same cells vertex for vertex (each vertex of one within
     /// 1e-12 of the region's size of a vertex of the other: the two routes clip in
-    /// different orders, so they round differently), on random layouts of 2 to 2000
+    /// different orders, so they round differently), on random layouts of 3 to 2000
     /// robots in a square, a thin rectangle and a triangle. Two independent algorithms:
     /// the grid clips Q by the sites its rings find within each cell's security radius,
     /// the Delaunay route reads the cells off the triangulation.
