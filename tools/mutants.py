@@ -213,19 +213,19 @@ def mutants_command(crates, names, out_dir, test_timeout, args):
 
 
 def test_command():
-    cmd = ["cargo", "test", "--release", "--locked", "--tests"]
+    cmd = ["cargo", "test", "--profile", "mutants", "--locked", "--tests"]
     for c in CRATES + [INVARIANTS]:
         cmd += ["--package", c]
     return cmd
 
 
 def baseline_tests():
-    """The unmutated tests of every run, in this checkout, in release (the `mutants`
-    profile has the same optimisation, so the same results; its target directory is
-    cargo-mutants' alone, see CARGO_TARGET_DIR below): they must pass, and their time
-    sets the per-mutant test timeout. Returns the wall time of the test run, in seconds."""
-    env = dict(os.environ)
-    env.pop("CARGO_TARGET_DIR", None)
+    """The unmutated tests of every run, in this checkout, in the `mutants` profile the
+    mutants are built in (Cargo.toml), in a target directory of their own
+    (target/mutants-baseline: cargo-mutants' target/mutants-build must not be shared with
+    a checkout, see CARGO_TARGET_DIR below): they must pass, and their time sets the
+    per-mutant test timeout. Returns the wall time of the test run, in seconds."""
+    env = dict(os.environ, CARGO_TARGET_DIR=str(ROOT / "target" / "mutants-baseline"))
     cmd = test_command()
     print("== baseline (unmutated): " + " ".join(cmd), flush=True)
     if subprocess.run(cmd + ["--no-run"], cwd=ROOT, env=env).returncode != 0:
