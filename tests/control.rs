@@ -593,3 +593,48 @@ fn steps_advance_time_by_dt() {
     }
     assert_eq!(sim.time(), ((0.0 + dt) + dt) + dt);
 }
+
+/// The hook after every completed step (`Dynamics::after_step`) puts a robot that the
+/// step left outside Q back at its closest point of Q and counts it, and leaves robots
+/// in Q (its boundary included) alone. Against the closed form for the unit square (the
+/// closest point clamps each coordinate to [0, 1]), on both of its routes: a few robots
+/// (sequential) and 2 × 8192 (parallel), one in three outside, bit for bit.
+#[test]
+#[allow(clippy::float_cmp, reason = "a clamp is exact")]
+fn after_step_projects_robots_that_left_q_back_onto_it() {
+    let q = ConvexPolygon::unit_square();
+    let phi = GaussianMixture::new(
+        0.1,
+        vec![Gaussian {
+            mean: q.centroid(),
+            sigma: 0.3,
+            weight: 1.0,
+        }],
+    )
+    .unwrap();
+    for n in [4, 2 * 8192] {
+        let law = LadybugLaw::basic(1.0, n).unwrap();
+        let mut net =
+            ladybug_control::CoverageNetwork::new(q.clone(), phi.clone(), Rule::default(), law);
+        // Robot i: inside, on the boundary, or outside (beyond an edge or a corner).
+        let before: Vec<f64> = (0..n)
+            .flat_map(|i| {
+                let t = (i as f64 + 0.5) / n as f64;
+                match i % 6 {
+                    0 => [t, 1.0 - t],
+                    1 => [1.0, t],
+                    2 => [1.0 + t, 0.25],
+                    3 => [t, -0.5 * t],
+                    4 => [-t, 1.0 + t],
+                    _ => [0.0, 0.0],
+                }
+            })
+            .collect();
+        let mut x = before.clone();
+        ladybug_control::Dynamics::after_step(&mut net, &mut x);
+        let expected: Vec<f64> = before.iter().map(|c| c.clamp(0.0, 1.0)).collect();
+        assert_eq!(x, expected, "{n} robots");
+        let outside = (0..n).filter(|i| (2..=4).contains(&(i % 6))).count();
+        assert_eq!(net.projections(), outside, "{n} robots");
+    }
+}

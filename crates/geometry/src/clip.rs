@@ -240,3 +240,84 @@ fn intersect(a: Point, b: Point, sa: f64, sb: f64) -> Point {
         b + (a - b) * (sb / (sb - sa))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::delaunay::tests::pseudo_random;
+
+    /// `n` vertices of a convex polygon: a regular n-gon around `c` with each vertex's
+    /// angle jittered by up to a third of the step (so still strictly convex).
+    fn jittered_polygon(n: usize, c: Point, radius: f64, jitter: &[Point]) -> Vec<Point> {
+        let step = std::f64::consts::TAU / n as f64;
+        (0..n)
+            .map(|k| {
+                let a = step * (k as f64 + (jitter[k].x - 0.5) * 0.66);
+                c + Vector::new(a.cos(), a.sin()) * radius
+            })
+            .collect()
+    }
+
+    /// The one-pass clip's output depends on the polygon and the plane only, not on
+    /// which vertex the input list starts at: it starts at the first inside vertex after
+    /// the cut-off run, whatever the rotation of the input, so the same cell gives the
+    /// same vertex list, hence the same bits of everything integrated over it (the fan
+    /// of `crate::PolygonView` starts at vertex 0). Cuts with a vertex within 1e-9 of
+    /// the line are skipped: only there may rounding make the outside run
+    /// non-contiguous, and the general pass (which starts at the input's first inside
+    /// vertex) take over. Checked for every rotation of 400 random polygons of 3-12
+    /// vertices, against the unrotated input's result, bit for bit.
+    #[test]
+    fn one_pass_result_does_not_depend_on_the_input_rotation() {
+        let mut checked = 0;
+        for case in 0..400u64 {
+            let n = 3 + (case % 10) as usize;
+            let jitter = pseudo_random(n + 2, 2 * case + 1);
+            let c = Point::new(jitter[n].x * 10.0 - 5.0, jitter[n].y * 10.0 - 5.0);
+            let poly = jittered_polygon(n, c, 1.0 + jitter[n + 1].x, &jitter);
+            // A line through a random point of the polygon's box, in a random direction.
+            let ab = pseudo_random(2, 2 * case + 2);
+            let a = std::f64::consts::TAU * ab[0].x;
+            let plane = HalfPlane::new(
+                Vector::new(a.cos(), a.sin()),
+                c + Vector::new(ab[1].x - 0.5, ab[1].y - 0.5) * 2.0,
+            );
+            let values: Vec<f64> = poly.iter().map(|&v| plane.value(v)).collect();
+            if values.iter().any(|v| v.abs() < 1e-9)
+                || values.iter().all(|&v| v > 0.0)
+                || values.iter().all(|&v| v <= 0.0)
+            {
+                continue;
+            }
+            let labels: Vec<usize> = (0..n).collect();
+            let clip = |src: &[Point], src_labels: &[usize]| {
+                let (mut dst, mut dst_labels, mut scratch) = (Vec::new(), Vec::new(), Vec::new());
+                assert!(clip_convex(
+                    (src, src_labels),
+                    (&plane, usize::MAX),
+                    1e-12,
+                    &mut scratch,
+                    (&mut dst, &mut dst_labels),
+                ));
+                (dst, dst_labels)
+            };
+            let reference = clip(&poly, &labels);
+            assert!(
+                reference.0.len() >= 3,
+                "case {case}: a cut through the polygon"
+            );
+            for r in 1..n {
+                let (mut p, mut l) = (poly.clone(), labels.clone());
+                p.rotate_left(r);
+                l.rotate_left(r);
+                assert_eq!(clip(&p, &l), reference, "case {case}, input rotated by {r}");
+            }
+            checked += 1;
+        }
+        // Most random lines through the box cut the polygon: the test is not vacuous.
+        assert!(
+            checked >= 200,
+            "only {checked} of 400 cases cut their polygon"
+        );
+    }
+}

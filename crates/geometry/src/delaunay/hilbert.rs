@@ -179,6 +179,7 @@ const THIN: f64 = 1e-3;
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::Vector;
 
     #[test]
     fn hilbert_curve_visits_every_cell_by_unit_steps() {
@@ -192,5 +193,67 @@ mod tests {
             assert!(d == 0 || x.abs_diff(last.0) + y.abs_diff(last.1) == 1);
             last = (x, y);
         }
+    }
+
+    /// The largest distance between sites of consecutive rank.
+    fn longest_jump(mesh: &Mesh) -> f64 {
+        mesh.pos
+            .windows(2)
+            .map(|w| (w[1] - w[0]).norm())
+            .fold(0.0, f64::max)
+    }
+
+    /// Robots spread over a long thin box (100 × 1, 400 of them): the bucket grid is
+    /// 200 × 2, whose enclosing Hilbert square would be mostly empty, so the buckets are
+    /// numbered in rows back and forth. Back and forth is what keeps consecutive
+    /// insertions near each other: at the end of a row the next rank is in the bucket
+    /// above, not 100 units back at the row's start. About one site per bucket of side
+    /// 0.5, so a jump of 10 would take a run of some 20 empty buckets (at a mean of one
+    /// per bucket, about e^-20 at each place).
+    #[test]
+    fn thin_boxes_are_walked_back_and_forth() {
+        let g: Vec<Point> = crate::delaunay::tests::pseudo_random(400, 7)
+            .into_iter()
+            .map(|p| Point::new(100.0 * p.x, p.y))
+            .collect();
+        let mut mesh = Mesh::default();
+        mesh.order_sites(&g);
+        let mut robots = mesh.robot.clone();
+        robots.sort_unstable();
+        assert!(robots.iter().copied().eq(0..g.len()), "a permutation");
+        let jump = longest_jump(&mesh);
+        assert!(jump < 10.0, "a jump of {jump} between consecutive ranks");
+    }
+
+    /// Robots nearly on a line (width 1e-7 of its length, below `THIN`) that does not
+    /// point at the corner `lo` of their box: they are put in order along the line (the
+    /// scatter is taken about their mean, so the line's direction is the major axis
+    /// wherever it lies). Checked: the axis route is taken, and the ranks are in order
+    /// of the parameter along the line, one way or the other (either is as local).
+    #[test]
+    fn nearly_collinear_robots_are_ordered_along_their_line() {
+        let t = crate::delaunay::tests::pseudo_random(300, 5);
+        let (origin, dir, normal) = (
+            Point::new(0.1, 0.7),
+            Vector::new(0.8, -0.4),
+            Vector::new(0.4, 0.8),
+        );
+        let g: Vec<Point> = t
+            .iter()
+            .map(|p| origin + dir * p.x + normal * (1e-7 * (p.y - 0.5)))
+            .collect();
+        let mut mesh = Mesh::default();
+        let lo = g
+            .iter()
+            .fold(g[0], |lo, p| Point::new(lo.x.min(p.x), lo.y.min(p.y)));
+        assert!(
+            mesh.order_along_axis(&g, lo),
+            "a line of width 1e-7 is thin"
+        );
+        let along: Vec<f64> = mesh.robot.iter().map(|&i| t[i].x).collect();
+        assert!(
+            along.windows(2).all(|w| w[0] <= w[1]) || along.windows(2).all(|w| w[0] >= w[1]),
+            "ranks out of order along the line"
+        );
     }
 }
