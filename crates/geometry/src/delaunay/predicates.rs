@@ -178,4 +178,45 @@ mod tests {
             );
         }
     }
+
+    /// The filtered `in_circle` against Shewchuk's adaptive exact `incircle` (the
+    /// `robust` crate, an independent implementation) where the filter is stressed:
+    /// four points rounded from one circle (so nearly cocircular, the determinant at
+    /// the level of its own rounding), three of them bunched on a short arc near `d`
+    /// (arcs of 1e-4 to 1e-1 radians) and one across, so the third term of the permanent
+    /// dominates the error bound. 20000 circles over scales 1e-3 to 1e3, each twice:
+    /// anywhere, and with `d` at the circle's lowest point on the x axis, `(r cos(-π/2),
+    /// 0)`, whose x is 6e-17 r, so that the coordinates span too many binary orders for
+    /// the integer exact test and an undecided filter falls through to the adaptive one.
+    /// The filter may answer only when its sign is certain, so every answer must be the
+    /// exact one.
+    #[test]
+    fn in_circle_is_exact_on_nearly_cocircular_points() {
+        let r = crate::delaunay::tests::pseudo_random(40000, 3);
+        for (k, w) in r.chunks_exact(2).enumerate() {
+            let scale = 10f64.powf(6.0 * w[0].x - 3.0);
+            let spread = 10f64.powf(-4.0 + 3.0 * w[1].y);
+            let radius = scale * (0.1 + w[1].x);
+            let anywhere = (
+                Point::new(w[0].y - 0.5, w[1].x - 0.5) * scale,
+                std::f64::consts::TAU * ((k as f64 * 0.618_033_988_75) % 1.0),
+            );
+            let lowest = (
+                Point::new(0.0, radius),
+                -std::f64::consts::FRAC_PI_2 - 2.0 * spread,
+            );
+            for (centre, start) in [anywhere, lowest] {
+                // a, b, c counter-clockwise: c across the circle, a and b just before d.
+                let on = |t: f64| centre + crate::Vector::new(t.cos(), t.sin()) * radius;
+                let (a, b, d) = (on(start), on(start + spread), on(start + 2.0 * spread));
+                let c = on(start + std::f64::consts::PI + spread);
+                let exact = incircle(coord(a), coord(b), coord(c), coord(d)) > 0.0;
+                assert_eq!(
+                    in_circle(a, b, c, d),
+                    exact,
+                    "circle {k}: {a:?} {b:?} {c:?} {d:?}"
+                );
+            }
+        }
+    }
 }
