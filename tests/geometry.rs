@@ -883,49 +883,56 @@ fn carried_matches_fresh(
     Ok(())
 }
 
-/// Small moves of many robots at 1000× the unit square's coordinates (metres over a
-/// kilometre) are carried: the update's safety bound `(D − 4δ²)² > 16 δ² L²` compares
-/// squared areas with squared displacements times squared lengths, so a thin triangle
-/// whose height is within a few δ of folding is unsafe at any scale, its fastest vertex
-/// removed and inserted again; a bound that called it safe would leave a folded
-/// triangle, which the update or the cell pass's check then rejects, and the partition
-/// falls back to a fresh triangulation (the cells the same, so only the route shows
-/// it). 2000 random sites, 20 steps of up to 1.5 m per robot (a 15th of the spacing):
-/// every step carried, every cell the fresh one's, bit for bit.
+/// Small moves of many robots are carried, in the unit square and at 1000× its
+/// coordinates (metres over a kilometre): the update's safety bound
+/// `(D − 4δ²)² > 16 δ² L²` compares squared areas with squared displacements times
+/// squared lengths, so a thin triangle whose height is within a few δ of folding is
+/// unsafe at any scale, its fastest vertex removed and inserted again; a bound that
+/// called it safe would leave a folded triangle, which the update or the cell pass's
+/// check then rejects, and the partition falls back to a fresh triangulation (the cells
+/// the same, so only the route shows it). 2000 random sites, 20 steps of up to 1.5e-3
+/// of the side per robot (a 15th of the spacing): every step carried, every cell the
+/// fresh one's, bit for bit.
 #[test]
-fn small_moves_at_large_scale_are_carried() {
-    let q = ConvexPolygon::new(&[
-        Point::new(0.0, 0.0),
-        Point::new(1000.0, 0.0),
-        Point::new(1000.0, 1000.0),
-        Point::new(0.0, 1000.0),
-    ])
-    .unwrap();
-    let mut s = 0x9e37_79b9_7f4a_7c15u64;
-    let mut next = move || {
-        s ^= s << 13;
-        s ^= s >> 7;
-        s ^= s << 17;
-        (s >> 11) as f64 / (1u64 << 53) as f64
-    };
-    let mut p: Vec<Point> = (0..2000)
-        .map(|_| Point::new(1000.0 * next(), 1000.0 * next()))
-        .collect();
-    let mut carried = VoronoiPartition::new(&q, &p).unwrap();
-    for step in 0..20 {
-        for x in p.iter_mut() {
-            let d = Vector::new(next() - 0.5, next() - 0.5) * 3.0;
-            *x = q.closest_point(*x + d);
-        }
-        carried.recompute(&q, &p).unwrap();
-        assert_eq!(carried.route(), Route::CarriedDelaunay, "step {step}");
-        let fresh = VoronoiPartition::new(&q, &p).unwrap();
-        for i in 0..p.len() {
+fn small_moves_are_carried_at_any_scale() {
+    for side in [1.0, 1000.0] {
+        let q = ConvexPolygon::new(&[
+            Point::new(0.0, 0.0),
+            Point::new(side, 0.0),
+            Point::new(side, side),
+            Point::new(0.0, side),
+        ])
+        .unwrap();
+        let mut s = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = move || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            (s >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut p: Vec<Point> = (0..2000)
+            .map(|_| Point::new(side * next(), side * next()))
+            .collect();
+        let mut carried = VoronoiPartition::new(&q, &p).unwrap();
+        for step in 0..20 {
+            for x in p.iter_mut() {
+                let d = Vector::new(next() - 0.5, next() - 0.5) * (3e-3 * side);
+                *x = q.closest_point(*x + d);
+            }
+            carried.recompute(&q, &p).unwrap();
             assert_eq!(
-                carried.cell(i).vertices(),
-                fresh.cell(i).vertices(),
-                "step {step}, cell {i}"
+                carried.route(),
+                Route::CarriedDelaunay,
+                "side {side}, step {step}"
             );
+            let fresh = VoronoiPartition::new(&q, &p).unwrap();
+            for i in 0..p.len() {
+                assert_eq!(
+                    carried.cell(i).vertices(),
+                    fresh.cell(i).vertices(),
+                    "side {side}, step {step}, cell {i}"
+                );
+            }
         }
     }
 }
