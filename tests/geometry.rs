@@ -936,3 +936,43 @@ fn small_moves_are_carried_at_any_scale() {
         }
     }
 }
+
+/// A cell away from ∂Q is its fan of circumcentres (the Delaunay route's interior
+/// case), started at its lexicographically smallest vertex (by x, then y), so that the
+/// list, and every sum over the cell's fan, depends on the positions only, not on where
+/// the walk around the site began. Checked on random layouts of 50 to 2000 sites: every
+/// cell that does not touch the boundary starts at its smallest vertex (the clipping
+/// route, which starts wherever the cuts leave it, would not).
+#[test]
+fn interior_cells_start_at_their_smallest_vertex() {
+    let q = ConvexPolygon::unit_square();
+    let mut s = 0x2545_f491_4f6c_dd1du64;
+    let mut next = move || {
+        s ^= s << 13;
+        s ^= s >> 7;
+        s ^= s << 17;
+        (s >> 11) as f64 / (1u64 << 53) as f64
+    };
+    for n in [50, 300, 2000] {
+        let g: Vec<Point> = (0..n).map(|_| Point::new(next(), next())).collect();
+        let v = VoronoiPartition::new(&q, &g).unwrap();
+        assert_eq!(v.route(), Route::Delaunay);
+        let mut interior = 0;
+        for i in 0..n {
+            if v.touches_boundary(i) {
+                continue;
+            }
+            interior += 1;
+            let vs = v.cell(i).vertices();
+            let smallest = vs
+                .iter()
+                .min_by(|a, b| a.x.total_cmp(&b.x).then(a.y.total_cmp(&b.y)))
+                .unwrap();
+            assert_eq!(vs[0], *smallest, "{n} sites, cell {i}");
+        }
+        assert!(
+            interior >= n / 3,
+            "{n} sites: only {interior} interior cells"
+        );
+    }
+}
