@@ -861,4 +861,61 @@ mod auto_rule {
             "{at_floor:?} of {cells}"
         );
     }
+
+    /// A cell much larger than a narrow peak at its corner: the unit square, its robot
+    /// at the centre, `0.01 + G(centre, 0.5) + w G(corner, σ)` with the peak 0.02 in from
+    /// the corner (0.68 from the centre, 4.5 to 34 σ), σ from 0.02 to 0.15 and w from
+    /// 1e-6 to 100. Seen from a fan triangle's centroid the peak is a tiny share of φ
+    /// there, yet it holds a real share of the mass (up to most of it at w = 100): the
+    /// a-priori bound must count its whole series `S(d)` (`spec/quadrature.md`), whose
+    /// terms for `t = ρ r/σ ≈ 6` and `D ≈ 14` still grow at the 40th, and subdivide (or
+    /// fall back to the adaptive rule) where degree 30 cannot resolve it. Every case
+    /// meets its tolerance against the exact Gaussian integrals, at 1e-6 and the
+    /// default, with the estimate within the tolerance. (Before the series' rest was
+    /// taken from its closed form, σ = 0.05 and 0.06 failed: the mass off by up to 7%
+    /// at 1e-6, the estimate 5e-7.)
+    #[test]
+    fn a_narrow_peak_in_a_corner_is_not_skipped() {
+        use ladybug_control::Gaussian;
+        let q = ConvexPolygon::unit_square();
+        let p = Point::new(0.5, 0.5);
+        let size = 2.0 * q.view().max_distance_from(p);
+        for sigma in [0.02, 0.03, 0.04, 0.05, 0.06, 0.08, 0.1, 0.15] {
+            for w in [1e-6, 1e-3, 1.0, 100.0] {
+                let phi = GaussianMixture::new(
+                    0.01,
+                    vec![
+                        Gaussian {
+                            mean: p,
+                            sigma: 0.5,
+                            weight: 1.0,
+                        },
+                        Gaussian {
+                            mean: Point::new(0.98, 0.98),
+                            sigma,
+                            weight: w,
+                        },
+                    ],
+                )
+                .unwrap();
+                let scale = phi.length_scales().expect("a Gaussian density has a scale");
+                let (mass, centroid) = exact(q.vertices(), &scale);
+                for tol in [1e-6, DEFAULT_TOLERANCE] {
+                    let got = moments(q.view(), p, &Rule::auto(tol).unwrap(), &phi);
+                    let (ce, me) = (
+                        (got.centroid - centroid).norm() / size,
+                        ((got.mass - mass) / mass).abs(),
+                    );
+                    let case = format!("sigma {sigma}, w {w}, tol {tol:e}");
+
+                    assert!(
+                        ce <= tol && me <= tol,
+                        "{case}: centroid {ce:e}, mass {me:e}"
+                    );
+                    let estimate = got.report.error_estimate.unwrap();
+                    assert!(estimate <= tol, "{case}: estimate {estimate:e}");
+                }
+            }
+        }
+    }
 }

@@ -42,8 +42,8 @@ pub const MAX_LEVELS: u32 = 4;
 /// The lowest degree chosen: 2 integrates the cost `½‖q − p‖² φ` of a constant φ exactly.
 const MIN_DEGREE: u32 = 2;
 
-/// Highest degree of the series `c_n = Ĥ_n(D) tⁿ / n!` (the tail beyond it is bounded by
-/// twice its last two terms, which the degree search keeps far below the sum).
+/// Highest degree of the series `c_n = Ĥ_n(D) tⁿ / n!` summed term by term; the tail
+/// beyond it is [`series_rest`].
 const SERIES: usize = 40;
 
 /// A rescaled width `t = ρ r/σ` above this makes the series unusable at that level
@@ -121,10 +121,11 @@ impl Sums {
     /// The series stops at `n` once the ratio bound `t (D + t)/(n + 1)` is at most 1/2
     /// (then `max(c_{n+1}, c_{n+2}) ≤ max(c_n, c_{n−1})/2`, so the rest is at most
     /// `4 max(c_n, c_{n−1})`) and `w` times that rest is below `target/1000`, or at
-    /// [`SERIES`] (the rest bounded the same way). Wide terms go to
+    /// [`SERIES`], where the rest is [`series_rest`]. Wide terms go to
     /// [`Sums::add_refined`].
     fn add(&mut self, t: f64, dist: f64, w: f64, target: f64) {
         let (mut prev, mut cur) = (1.0f64, t * dist);
+        let mut partial = 1.0;
         self.weighted[0] += w;
         for (n, &inv) in INVERSES.iter().enumerate().skip(1) {
             if n <= 30 {
@@ -132,9 +133,15 @@ impl Sums {
             } else {
                 self.rest += w * cur;
             }
+            partial += cur;
+            let converging = t * (dist + t) * inv <= 0.5;
             let rest = 4.0 * cur.max(prev);
-            if n == SERIES || (t * (dist + t) * inv <= 0.5 && w * rest <= 1e-3 * target) {
+            if converging && w * rest <= 1e-3 * target {
                 self.rest += w * rest;
+                return;
+            }
+            if n == SERIES {
+                self.rest += w * series_rest(t, dist, partial, converging.then_some(rest));
                 return;
             }
             let next = t * (dist * cur + t * prev) * inv;
@@ -150,16 +157,22 @@ impl Sums {
         let mut c = [0.0f64; 31];
         c[0] = 1.0;
         let (mut prev, mut cur) = (1.0f64, t * dist);
-        let mut beyond = 0.0;
+        let (mut beyond, mut partial) = (0.0, 1.0);
         for (n, &inv) in INVERSES.iter().enumerate().skip(1) {
             if n <= 30 {
                 c[n] = cur;
             } else {
                 beyond += cur;
             }
+            partial += cur;
+            let converging = t * (dist + t) * inv <= 0.5;
             let rest = 4.0 * cur.max(prev);
-            if n == SERIES || (t * (dist + t) * inv <= 0.5 && w * rest <= 1e-3 * target) {
+            if converging && w * rest <= 1e-3 * target {
                 beyond += rest;
+                break;
+            }
+            if n == SERIES {
+                beyond += series_rest(t, dist, partial, converging.then_some(rest));
                 break;
             }
             let next = t * (dist * cur + t * prev) * inv;
@@ -179,6 +192,24 @@ impl Sums {
             self.refined[d] += w * s;
         }
     }
+}
+
+/// The rest `Σ_{n>SERIES} c_n` of the series, given the partial sum
+/// `Σ_{n≤SERIES} c_n`. Every `c_n` is non-negative and the whole series sums to
+/// `S(0) = e^{tD + t²/2}` (`Σ Ĥ_n(D) sⁿ/n! = e^{Ds + s²/2}` at `s = t`), so the rest is
+/// `S(0)` less the partial sum, plus 1e-13 `S(0)` for the rounding of the 41 positive
+/// additions and of the exponential (at most about 41 ulps of `S(0)`). Where the terms
+/// already halve, the ratio bound `ratio_rest = 4 max(c_n, c_{n−1})` holds and is kept
+/// (as before, so those choices are unchanged). Far terms seen from a large triangle
+/// (`t (D + t) > (SERIES + 1)/2`, e.g. t = 6, D = 14) are still growing at `SERIES`:
+/// there `4 max(c_n, c_{n−1})` is no bound (it was taken as one, and the rule then
+/// missed a narrow peak in a cell's corner by up to 7% of the mass:
+/// `tests/quadrature.rs`, `a_narrow_peak_in_a_corner_is_not_skipped`).
+fn series_rest(t: f64, dist: f64, partial: f64, ratio_rest: Option<f64>) -> f64 {
+    ratio_rest.unwrap_or_else(|| {
+        let whole = (t * dist + 0.5 * t * t).exp();
+        (whole - partial).max(0.0) + 1e-13 * whole
+    })
 }
 
 /// `1/(n + 1)` for `n ≤ SERIES`.
