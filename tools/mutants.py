@@ -9,6 +9,7 @@ that matter: the mutated crate's own tests and the invariant suites of the
 `ladybug-invariants` package (tests/). Not the CLI, swarm or Python suites.
 
     python3 tools/mutants.py sample [--seed S] [--per-crate N]   # draw, write the sample
+    python3 tools/mutants.py sample --redraw-crate C             # redraw one crate's share
     python3 tools/mutants.py run [--crate C] [--shard K/N]       # run it (or one shard)
     python3 tools/mutants.py run --dry-run ...                   # print the commands only
     python3 tools/mutants.py run --names missed.txt              # rerun named ones (after new tests)
@@ -103,11 +104,13 @@ def function_name(m):
     return (m.get("function") or {}).get("function_name") or ""
 
 
-def draw(mutants, seed, per_crate):
-    """The stratified sample: per crate, each group's minimum, then a uniform fill."""
-    rng = random.Random(seed)
+def draw(mutants, seed, per_crate, crates=None, rng=None):
+    """The stratified sample: per crate, each group's minimum, then a uniform fill.
+    One generator for all four crates in order (the original draw), or `rng` for the
+    `crates` named (a redraw of one crate)."""
+    rng = rng or random.Random(seed)
     chosen, report = [], []
-    for crate in CRATES:
+    for crate in crates or CRATES:
         pool = sorted((m["name"], m) for m in mutants if m["package"] == crate)
         names = [n for n, _ in pool]
         by_name = dict(pool)
@@ -139,7 +142,35 @@ def git_head():
     return out.stdout.strip() or "unknown"
 
 
+def redraw_crate(args):
+    """Replace one crate's names in the committed sample by a fresh draw at this commit,
+    with its own generator (`random.Random("<seed>:<crate>")`), leaving the other crates'
+    names, and their results, as they are: for when only that crate's code changed."""
+    crate = args.redraw_crate
+    if crate not in CRATES:
+        sys.exit(f"--redraw-crate {crate}: not one of {', '.join(CRATES)}")
+    lines = Path(args.out).read_text().splitlines()
+    header = [l for l in lines if l.startswith("#")]
+    kept = [l for l in lines if l and not l.startswith("#") and package_of(l) != crate]
+    seed = f"{args.seed}:{crate}"
+    fresh, report = draw(list_mutants(), seed, args.per_crate, [crate], random.Random(seed))
+    header = [l for l in header if not l.startswith(f"#   {crate},")]
+    header.append(
+        f"# redrawn: {crate} at commit {git_head()} by `python3 tools/mutants.py sample"
+        f" --redraw-crate {crate} --seed {args.seed} --per-crate {args.per_crate}`"
+        f" (generator seeded \"{seed}\"); its strata:"
+    )
+    header += [f"#   {c}, {g}: {n} -> {k}" for c, g, n, k in report]
+    names = sorted(kept + fresh, key=lambda n: (CRATES.index(package_of(n)), n))
+    Path(args.out).write_text("\n".join(header + names) + "\n")
+    for c, g, n, k in report:
+        print(f"{c:20} {g:45} {n:5} -> {k}")
+    print(f"{len(fresh)} mutants of {crate} redrawn in {args.out}")
+
+
 def cmd_sample(args):
+    if args.redraw_crate:
+        return redraw_crate(args)
     mutants = list_mutants()
     chosen, report = draw(mutants, args.seed, args.per_crate)
     lines = [
@@ -364,7 +395,7 @@ def cmd_summary(args):
     if others:
         print(f"\n{others} mutants had another outcome (a failure of cargo-mutants itself): see the logs.")
     if extras:
-        print(f"\nRun but not in the sample, so not counted ({len(extras)}; cargo-mutants#632):\n")
+        print(f"\nRun but not in the sample, so not counted ({len(extras)}: cargo-mutants#632 extras, or names of an earlier draw):\n")
         for name, outcome in sorted(set(extras)):
             print(f"- `{name}`: {outcome}")
     print(f"\nMissed ({len(missed)}):\n")
@@ -387,6 +418,7 @@ def main():
     s.add_argument("--seed", type=int, default=16)
     s.add_argument("--per-crate", type=int, default=100)
     s.add_argument("--out", default=str(SAMPLE))
+    s.add_argument("--redraw-crate", help="redraw only this crate's names in the committed sample (its code changed)")
     r = sub.add_parser("run", help="run the sample (or one crate, or one shard of it)")
     r.add_argument("--sample", default=str(SAMPLE))
     r.add_argument("--crate", help="one of " + ", ".join(CRATES))
