@@ -510,3 +510,117 @@ fn rates_below_a_min_are_those_of_the_projected_estimates() {
         );
     }
 }
+
+/// The explicit step's stiffness check against its closed form
+/// `dt < 2 / (γ λ_max(Γ) λ_max(Λ_i))` with `Γ ≠ I`: Λ_i = 100 I, γ = 50 and Γ = 4 I put
+/// the bound at 1e-4, so a step of 0.9e-4 is taken and one of 1.1e-4 refused. (With
+/// `Γ = I`, as in `stiff_adaptation_term`, a check that divided by `λ_max(Γ)` instead of
+/// multiplying would pass unnoticed.)
+#[test]
+fn stiffness_bound_scales_with_the_largest_adaptation_gain() {
+    let (m, a) = (5, vec![0.5, 3.0, 0.2, 0.2, 3.0]);
+    let b = block_len(m);
+    let step_with = |dt: f64| {
+        let gains =
+            AdaptationGains::new(50.0, vec![4.0; m], 0.1, DataWeight::Constant(1.0), 0.0).unwrap();
+        let mut s = sim(4, 3, &a, gains, 0.0)
+            .unwrap()
+            .integrator(AdaptiveIntegrator::Explicit(Integrator::Euler))
+            .dt(dt)
+            .build()
+            .unwrap();
+        let mut x = s.state().to_vec();
+        for blk in x.chunks_exact_mut(b) {
+            for j in 0..m {
+                for c in j..m {
+                    blk[2 + m + packed_index(m, j, c)] = if c == j { 100.0 } else { 0.0 };
+                }
+                blk[2 + m + packed_len(m) + j] = 100.0 * a[j];
+            }
+        }
+        s.set_state(&x).unwrap();
+        s.step()
+    };
+    assert!(step_with(0.9e-4).is_ok());
+    assert!(matches!(
+        step_with(1.1e-4),
+        Err(ControlError::AdaptationStiff { .. })
+    ));
+}
+
+/// Two of the metrics against their definitions: eq. 34's count `pe_robots(t)` is the
+/// number of robots whose `Λ_i − t I` is positive definite, decided here by a Cholesky
+/// factorisation (independent of the eigenvalues the metrics compute), at thresholds
+/// between the robots' smallest eigenvalues, below all and above all; the mean
+/// estimated error is the mean of the robots' `‖ê_i‖` (eq. 17) as the system reports them;
+/// the mean true error is the mean of `‖C_i − p_i‖` under the true density (eq. 4),
+/// integrated here by another rule.
+#[test]
+#[allow(clippy::float_cmp, reason = "the same sum in the same order")]
+fn pe_count_and_mean_errors_match_their_definitions() {
+    let (n, m, a) = (6, 5, vec![0.5, 3.0, 0.2, 0.2, 3.0]);
+    let gains =
+        AdaptationGains::new(5.0, vec![1.0; m], 0.1, DataWeight::Constant(1.0), 0.0).unwrap();
+    let mut s = sim(n, 5, &a, gains, 10.0)
+        .unwrap()
+        .rule(Rule::auto(1e-10).unwrap())
+        .dt(0.01)
+        .build()
+        .unwrap();
+    for _ in 0..100 {
+        s.step().unwrap();
+    }
+    let metrics = s.metrics().unwrap();
+    let mut smallest: Vec<f64> = (0..n)
+        .map(|i| SymmetricEigen::new(lambda_mat(&s, i, m)).eigenvalues.min())
+        .collect();
+    smallest.sort_by(f64::total_cmp);
+    let mut thresholds = vec![smallest[0] - 1.0, smallest[n - 1] + 1.0];
+    for w in smallest.windows(2) {
+        // Midpoints of well separated eigenvalues only: there the sign is certain.
+        if w[1] - w[0] > 1e-9 * w[1].abs() {
+            thresholds.push(0.5 * (w[0] + w[1]));
+        }
+    }
+    assert!(thresholds.len() >= 4, "eigenvalues {smallest:?}");
+    for t in thresholds {
+        let definite = (0..n)
+            .filter(|&i| {
+                (lambda_mat(&s, i, m) - DMatrix::identity(m, m) * t)
+                    .cholesky()
+                    .is_some()
+            })
+            .count();
+        assert_eq!(metrics.pe_robots(t), definite, "threshold {t:e}");
+    }
+    let est = s.system().estimates();
+    let mean = est.iter().map(|e| e.error_hat.norm()).sum::<f64>() / n as f64;
+    assert_eq!(metrics.mean_estimated_error, mean);
+    assert!(mean > 0.0);
+    // The mean true error: `‖C_i − p_i‖` under the true density, each cell integrated
+    // here with the degree-20 triangle rule (on cells of radius < 0.8 against the basis'
+    // σ = 0.3, well below 1e-11 of the cell: docs/quadrature.md measures 4e-13 on
+    // 10-robot partitions at σ = 0.18), the run's with `auto` at 1e-10 of the cell, so
+    // each centroid, hence the mean of the norms, agrees to 1e-10 of a cell size ≤ 1.5,
+    // i.e. 2.1e-9 relative to a mean error of 0.07: 3e-9 (measured: 4e-14).
+    let truth = small_network().with_parameters(a.clone(), 0.1).unwrap();
+    let (p, v) = (s.positions(), s.system().partition());
+    let true_mean = (0..n)
+        .map(|i| {
+            let c = ladybug_quadrature::coverage_moments(
+                v.cell(i),
+                p[i],
+                &Rule::triangle(20).unwrap(),
+                |q| ladybug_control::SensoryFunction::value(&truth, q),
+            )
+            .unwrap();
+            (c.centroid - p[i]).norm()
+        })
+        .sum::<f64>()
+        / n as f64;
+    assert!(
+        (metrics.mean_true_error - true_mean).abs() <= 3e-9 * true_mean,
+        "mean true error {} against {true_mean}",
+        metrics.mean_true_error
+    );
+}
