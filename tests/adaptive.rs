@@ -624,3 +624,40 @@ fn pe_count_and_mean_errors_match_their_definitions() {
         metrics.mean_true_error
     );
 }
+
+/// `rates_below_a_min_are_those_of_the_projected_estimates` with a one-function basis
+/// (m = 1, one Gaussian, no constant term): the rates at a state whose estimates are
+/// below a_min are, bit for bit, those at the state with the estimates raised to a_min.
+/// With m = 1 the block's estimates are the single entry 2 (a test of `2..2m` instead
+/// of `2..2 + m` would see an empty range and never project).
+#[test]
+fn one_function_basis_rates_below_a_min_are_those_of_the_projected_estimates() {
+    let q = ConvexPolygon::unit_square();
+    let basis = BasisNetwork::grid(&q, 1, 1, 0.3, ConstantTerm::Omitted).unwrap();
+    let truth = basis.with_parameters(vec![50.0], 0.1).unwrap();
+    let gains = AdaptationGains::new(5.0, vec![1.0], 0.1, DataWeight::SpeedSquared, 0.0).unwrap();
+    let mut s = AdaptiveSimulation::builder(&starts(5, 9))
+        .truth(truth)
+        .gains(gains)
+        .ladybug(5.0, 9)
+        .dt(0.005)
+        .build()
+        .unwrap();
+    for _ in 0..10 {
+        s.step().unwrap();
+    }
+    let b = block_len(1);
+    let mut below = s.state().to_vec();
+    let mut projected = below.clone();
+    for (lo, hi) in below.chunks_exact_mut(b).zip(projected.chunks_exact_mut(b)) {
+        lo[2] = 0.02;
+        hi[2] = 0.1;
+    }
+    s.set_state(&below).unwrap();
+    let from_below = s.evaluate().unwrap().to_vec();
+    s.set_state(&projected).unwrap();
+    let from_projected = s.evaluate().unwrap().to_vec();
+    for (k, (x, y)) in from_below.iter().zip(&from_projected).enumerate() {
+        assert_eq!(x.to_bits(), y.to_bits(), "rate {k}: {x} vs {y}");
+    }
+}
