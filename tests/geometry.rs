@@ -455,15 +455,20 @@ fn boundary_queries() {
 // against the invariants and the brute-force oracle (on a subset of cells where n is
 // large: the oracle is O(n) clips per cell).
 
-/// `n` points uniform in `q` from a fixed seed (xorshift; no proptest shrinking needed).
-fn seeded_points(q: &ConvexPolygon, n: usize, seed: u64) -> Vec<Point> {
+/// Uniform numbers in [0, 1) from xorshift64 with state `seed | 1`.
+fn xorshift(seed: u64) -> impl FnMut() -> f64 {
     let mut s = seed | 1;
-    let mut next = move || {
+    move || {
         s ^= s << 13;
         s ^= s >> 7;
         s ^= s << 17;
         (s >> 11) as f64 / (1u64 << 53) as f64
-    };
+    }
+}
+
+/// `n` points uniform in `q` from a fixed seed (xorshift; no proptest shrinking needed).
+fn seeded_points(q: &ConvexPolygon, n: usize, seed: u64) -> Vec<Point> {
+    let mut next = xorshift(seed);
     let (lo, hi) = q.bounding_box();
     let mut out = Vec::with_capacity(n);
     while out.len() < n {
@@ -858,15 +863,9 @@ fn carried_matches_fresh(
     let mut p = g.to_vec();
     let spacing = (q.area() / g.len() as f64).sqrt();
     for &(size, seed) in steps {
-        let mut s = seed | 1;
+        let mut next = xorshift(seed);
         for x in p.iter_mut() {
-            let mut next = || {
-                s ^= s << 13;
-                s ^= s >> 7;
-                s ^= s << 17;
-                (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-            };
-            let (dx, dy) = (next(), next());
+            let (dx, dy) = (next() - 0.5, next() - 0.5);
             *x = q.closest_point(*x + Vector::new(dx, dy) * (size * size * spacing));
         }
         let fresh = check(q, &p)?;
@@ -903,16 +902,8 @@ fn small_moves_are_carried_at_any_scale() {
             Point::new(0.0, side),
         ])
         .unwrap();
-        let mut s = 0x9e37_79b9_7f4a_7c15u64;
-        let mut next = move || {
-            s ^= s << 13;
-            s ^= s >> 7;
-            s ^= s << 17;
-            (s >> 11) as f64 / (1u64 << 53) as f64
-        };
-        let mut p: Vec<Point> = (0..2000)
-            .map(|_| Point::new(side * next(), side * next()))
-            .collect();
+        let mut p = seeded_points(&q, 2000, 0x9e37_79b9_7f4a_7c15);
+        let mut next = xorshift(0x2545_f491_4f6c_dd1d);
         let mut carried = VoronoiPartition::new(&q, &p).unwrap();
         for step in 0..20 {
             for x in p.iter_mut() {
@@ -946,15 +937,8 @@ fn small_moves_are_carried_at_any_scale() {
 #[test]
 fn interior_cells_start_at_their_smallest_vertex() {
     let q = ConvexPolygon::unit_square();
-    let mut s = 0x2545_f491_4f6c_dd1du64;
-    let mut next = move || {
-        s ^= s << 13;
-        s ^= s >> 7;
-        s ^= s << 17;
-        (s >> 11) as f64 / (1u64 << 53) as f64
-    };
     for n in [50, 300, 2000] {
-        let g: Vec<Point> = (0..n).map(|_| Point::new(next(), next())).collect();
+        let g = seeded_points(&q, n, n as u64);
         let v = VoronoiPartition::new(&q, &g).unwrap();
         assert_eq!(v.route(), Route::Delaunay);
         let mut interior = 0;
