@@ -661,3 +661,52 @@ fn one_function_basis_rates_below_a_min_are_those_of_the_projected_estimates() {
         assert_eq!(x.to_bits(), y.to_bits(), "rate {k}: {x} vs {y}");
     }
 }
+
+/// Robots put outside Q (as a restart or an RK4 step can leave them) are brought back
+/// onto it by the step, and counted once each (`AdaptiveSystem::projections`): two robots
+/// half a side beyond an edge, a step of 1e-4 (they move by about 1e-4, so stay outside
+/// before the projection), and a second step that projects nobody (the robots now on ∂Q
+/// have f_i = 0 there, and a coverage step from Q stays in Q, eq. 10). Both steppings.
+#[test]
+fn steps_project_robots_outside_q_back_and_count_them() {
+    let q = ConvexPolygon::unit_square();
+    let m = 5;
+    let b = block_len(m);
+    let a = [1.0, 2.0, 3.0, 4.0, 5.0];
+    for method in [
+        AdaptiveIntegrator::SemiImplicitEuler,
+        AdaptiveIntegrator::Explicit(Integrator::Euler),
+    ] {
+        let gains =
+            AdaptationGains::new(1.0, vec![1.0; m], 0.1, DataWeight::SpeedSquared, 0.0).unwrap();
+        let mut s = sim(8, 3, &a, gains, 5.0)
+            .unwrap()
+            .integrator(method)
+            .dt(1e-4)
+            .build()
+            .unwrap();
+        let mut x = s.state().to_vec();
+        x[0] = 1.5; // robot 0 beyond the right edge
+        x[3 * b + 1] = -0.5; // robot 3 below the bottom edge
+        s.set_state(&x).unwrap();
+        s.step().unwrap();
+        assert_eq!(s.system().projections(), 2, "{method:?}");
+        let p = s.positions();
+        assert!(p.iter().all(|&pi| q.contains(pi)), "{method:?}: {p:?}");
+        // Moved by dt |u| first: |u| = |K e| ≤ √(k² + f²) |e| ≤ 5.1 · 1.9 < 10 (|e| is at
+        // most the distance from (1.5, y) to a point of Q), so by under 1e-3; then clamped
+        // onto the edge, to rounding.
+        assert!(
+            (p[0].x - 1.0).abs() < 1e-12 && (p[0].y - x[1]).abs() < 5e-3,
+            "{:?}",
+            p[0]
+        );
+        assert!(
+            p[3].y.abs() < 1e-12 && (p[3].x - x[3 * b]).abs() < 5e-3,
+            "{:?}",
+            p[3]
+        );
+        s.step().unwrap();
+        assert_eq!(s.system().projections(), 2, "{method:?}: a robot left Q");
+    }
+}

@@ -638,3 +638,34 @@ fn after_step_projects_robots_that_left_q_back_onto_it() {
         assert_eq!(net.projections(), outside, "{n} robots");
     }
 }
+
+/// RK4's stability bound along the ray `z = −dt (k + i f)` scales as `1/|λ|`: scaling both
+/// gains by `s` scales the bound by `1/s` (the amplification depends on `dt k` and `dt f`
+/// only), over eighteen decades of gain. On the real axis it is the real root of
+/// `x³ − 4x² + 12x − 24 = 0` (`1 + z + z²/2 + z³/6 + z⁴/24 = 1` at `z = −x`, divided by
+/// `x/24`), found here by Newton's method.
+#[test]
+fn rk4_step_bound_scales_as_one_over_the_gain() {
+    let mut x = 3.0_f64;
+    for _ in 0..50 {
+        x -= (((x - 4.0) * x + 12.0) * x - 24.0) / ((3.0 * x - 8.0) * x + 12.0);
+    }
+    // Bisection to adjacent floats locates the crossing of |R(z)| = 1 to a few ulps of
+    // the roundings in R (|d|R|/d dt| · dt is of order 1 at the crossing on these rays);
+    // the scaled gains s k, s f carry one rounding each. 1e-12 leaves three decades.
+    let tol = 1e-12;
+    for (k, f) in [(1.0, 0.0), (1.0, 10.0), (0.3, 2.0), (1e-3, 1.0)] {
+        let unit = Integrator::Rk4.max_stable_step(k, f);
+        if f == 0.0 {
+            assert!((unit * k - x).abs() < tol * x, "{unit} vs {x}");
+        }
+        for e in -6..=12 {
+            let s = 10f64.powi(e);
+            let scaled = Integrator::Rk4.max_stable_step(s * k, s * f) * s;
+            assert!(
+                ((scaled - unit) / unit).abs() < tol,
+                "k = {k}, f = {f}, s = 1e{e}: {scaled} vs {unit}"
+            );
+        }
+    }
+}

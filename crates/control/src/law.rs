@@ -183,3 +183,35 @@ pub fn effective_exploration_gain(
     }
     gain.f
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The documented contract of the signs (the same seed gives the same signs on every
+    /// platform): robot i's sign is `+` exactly when the i-th `u64` of
+    /// `ChaCha8Rng::seed_from_u64(seed)` is odd. Recomputed here from the stream itself.
+    #[test]
+    fn signs_are_the_low_bits_of_the_seeded_stream() {
+        for seed in [0, 1, 42, u64::MAX] {
+            let gains = exploration_gains(100, 2.5, seed).unwrap();
+            let mut stream = ChaCha8Rng::seed_from_u64(seed);
+            for (i, &g) in gains.iter().enumerate() {
+                let odd = stream.random::<u64>() % 2 == 1;
+                assert_eq!(g > 0.0, odd, "seed {seed}, robot {i}: f_i = {g}");
+            }
+        }
+    }
+
+    /// `max_i |f_i|` of given gains, and 0 for the basic controller (no robot explores).
+    /// Exact: a maximum of magnitudes involves no arithmetic.
+    #[test]
+    #[allow(clippy::float_cmp)]
+    fn max_exploration_is_the_largest_magnitude() {
+        let law = LadybugLaw::new(1.0, vec![3.0, -7.5, 0.0, 2.0]).unwrap();
+        assert_eq!(law.max_exploration(), 7.5);
+        let law = LadybugLaw::new(1.0, vec![-0.25; 3]).unwrap();
+        assert_eq!(law.max_exploration(), 0.25);
+        assert_eq!(LadybugLaw::basic(2.0, 5).unwrap().max_exploration(), 0.0);
+    }
+}

@@ -107,8 +107,8 @@ impl<S: SensoryFunction> AdaptiveSystem<S> {
         &self.partition
     }
 
-    /// How often a robot had to be projected back onto Q (RK4 only; see
-    /// `ladybug_control::CoverageNetwork`).
+    /// How often a robot had to be projected back onto Q after a step (an RK4 step, or a
+    /// state set outside Q; see `ladybug_control::CoverageNetwork`).
     pub fn projections(&self) -> usize {
         self.projections
     }
