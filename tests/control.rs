@@ -669,3 +669,23 @@ fn rk4_step_bound_scales_as_one_over_the_gain() {
         }
     }
 }
+
+/// `state()` is the flat `[x_0, y_0, x_1, y_1, …]` of the robots: the start positions as
+/// given before any step (copied, no arithmetic), and `positions()` flattened after steps.
+#[test]
+fn the_flat_state_is_the_robots_positions() {
+    let q = ConvexPolygon::unit_square();
+    let start = seeded_points(&q, 7, 21);
+    let mut sim = NonAdaptiveSimulation::builder(&start)
+        .region(q.clone())
+        .dt(0.01)
+        .build()
+        .unwrap();
+    let flat = |p: &[Point]| p.iter().flat_map(|p| [p.x, p.y]).collect::<Vec<f64>>();
+    assert_eq!(sim.state(), flat(&start).as_slice());
+    for _ in 0..3 {
+        sim.step().unwrap();
+    }
+    assert_eq!(sim.state(), flat(&sim.positions()).as_slice());
+    assert_ne!(sim.state(), flat(&start).as_slice(), "the robots did not move");
+}
