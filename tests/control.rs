@@ -687,5 +687,9 @@ fn the_flat_state_is_the_robots_positions() {
         sim.step().unwrap();
     }
     assert_eq!(sim.state(), flat(&sim.positions()).as_slice());
-    assert_ne!(sim.state(), flat(&start).as_slice(), "the robots did not move");
+    assert_ne!(
+        sim.state(),
+        flat(&start).as_slice(),
+        "the robots did not move"
+    );
 }

@@ -392,6 +392,16 @@ fn unit_square_densities() -> (GaussianMixture, Vec<(BasisNetwork, Vec<f64>)>) {
         BasisNetwork::new(ConstantTerm::Omitted, &scattered).unwrap(),
         vec![2.0, 0.3, 7.0, 1.0],
     ));
+    // 17 × 2 and 2 × 17 grids: 17 distinct axis factors on one axis, one more than the
+    // separable route's stack buffers hold, so both take the direct path too.
+    for (nx, ny, constant) in [
+        (17, 2, ConstantTerm::Omitted),
+        (2, 17, ConstantTerm::Included),
+    ] {
+        let g = BasisNetwork::grid(&q, nx, ny, 0.25, constant).unwrap();
+        let a = (0..g.len()).map(|j| 0.25 + (j % 5) as f64).collect();
+        nets.push((g, a));
+    }
     (GaussianMixture::paper(), nets)
 }
 
