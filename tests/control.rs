@@ -693,3 +693,68 @@ fn the_flat_state_is_the_robots_positions() {
         "the robots did not move"
     );
 }
+
+/// `snapshot().cost_rate` is `dH/dt` along the robots' motion (eq. 6 and 9: `−Σ M_i k
+/// ‖e_i‖²`, whatever f): against a forward difference of the snapshot's own cost over one
+/// Euler step of 1e-6. The density is quadratic and the rule exact for `φ ‖q − p‖²`
+/// (degree 4 ≤ 6), so H is exact to rounding and the difference is dH/dt up to
+/// `dt/2 · |d²H/dt²|` (relative ~1e-6 here; 3.8e-7 measured) plus rounding `ε H / dt` (~1e-10): 1e-4 relative
+/// leaves a wide margin, and a sign error is off by 2.
+#[test]
+fn snapshot_cost_rate_is_the_cost_derivative() {
+    let q = ConvexPolygon::unit_square();
+    let phi = Quadratic {
+        m: Point::new(0.3, 0.6),
+        c: 2.0,
+    };
+    for (f, seed) in [(0.0, 31), (5.0, 32)] {
+        let start = seeded_points(&q, 9, seed);
+        let law = LadybugLaw::ladybug(1.0, f, start.len(), seed).unwrap();
+        let dt = 1e-6;
+        let mut sim = NonAdaptiveSimulation::builder(&start)
+            .region(q.clone())
+            .density(phi.clone())
+            .law(law)
+            .rule(EXACT)
+            .dt(dt)
+            .build()
+            .unwrap();
+        let before = sim.snapshot().unwrap();
+        sim.step().unwrap();
+        let after = sim.snapshot().unwrap();
+        let difference = (after.cost - before.cost) / dt;
+        assert!(before.cost_rate < 0.0, "f = {f}: {}", before.cost_rate);
+        assert!(
+            (difference - before.cost_rate).abs() < 1e-4 * before.cost_rate.abs(),
+            "f = {f}: dH/dt ≈ {difference} against cost_rate {}",
+            before.cost_rate
+        );
+    }
+}
+
+/// `BasisNetwork::grid` puts its centres at the centres of an `nx × ny` subdivision of the
+/// region's bounding box, row by row from the lower left, all with the given σ: checked
+/// on a triangle whose bounding box is away from the origin, [2, 5] × [−1, 3].
+#[test]
+fn basis_grid_centres_subdivide_the_bounding_box() {
+    let q = ConvexPolygon::new(&[
+        Point::new(2.0, -1.0),
+        Point::new(5.0, -1.0),
+        Point::new(3.0, 3.0),
+    ])
+    .unwrap();
+    let (nx, ny) = (3, 2);
+    let net = BasisNetwork::grid(&q, nx, ny, 0.4, ladybug_control::ConstantTerm::Omitted).unwrap();
+    assert_eq!(net.gaussians().len(), nx * ny);
+    for (k, g) in net.gaussians().iter().enumerate() {
+        let (i, j) = (k % nx, k / nx);
+        // The sub-box [2 + i, 3 + i] × [−1 + 2j, 1 + 2j]: width 3/3 = 1, height 4/2 = 2.
+        let expected = Point::new(2.5 + i as f64, 2.0 * j as f64);
+        assert!(
+            (g.mean - expected).norm() < 1e-14,
+            "centre {k}: {:?}",
+            g.mean
+        );
+        assert_eq!(g.sigma.to_bits(), 0.4f64.to_bits());
+    }
+}
