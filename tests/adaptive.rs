@@ -233,6 +233,22 @@ fn update_is_decentralised() {
     }
 }
 
+/// Every robot's data integrals set to `Λ_i = 100 I` and `λ_i = Λ_i a` (consistent with
+/// the true parameters `a`, noiseless): `λ_max(Λ_i) = 100` exactly, for the stiffness tests.
+fn stiffen(s: &mut AdaptiveSimulation<BasisDensity>, a: &[f64]) {
+    let m = a.len();
+    let mut x = s.state().to_vec();
+    for blk in x.chunks_exact_mut(block_len(m)) {
+        for j in 0..m {
+            for c in j..m {
+                blk[2 + m + packed_index(m, j, c)] = if c == j { 100.0 } else { 0.0 };
+            }
+            blk[2 + m + packed_len(m) + j] = 100.0 * a[j];
+        }
+    }
+    s.set_state(&x).unwrap();
+}
+
 /// The explicit adaptation step is refused above `2 / (γ λ_max(Γ) λ_max(Λ))`; the
 /// semi-implicit step is stable there (its estimates stay bounded).
 #[test]
@@ -240,21 +256,6 @@ fn stiff_adaptation_term() {
     let a = vec![0.5, 3.0, 0.2, 0.2, 3.0];
     let gains =
         || AdaptationGains::new(50.0, vec![1.0; 5], 0.1, DataWeight::Constant(1.0), 0.0).unwrap();
-    let m = 5;
-    let b = block_len(m);
-    let stiffen = |s: &mut AdaptiveSimulation<BasisDensity>| {
-        let mut x = s.state().to_vec();
-        for blk in x.chunks_exact_mut(b) {
-            for j in 0..m {
-                blk[2 + m + packed_index(m, j, j)] = 100.0;
-            }
-            // λ consistent with a (noiseless): λ = Λ a.
-            for j in 0..m {
-                blk[2 + m + packed_len(m) + j] = 100.0 * a[j];
-            }
-        }
-        s.set_state(&x).unwrap();
-    };
     // λ_max(Λ) >= 100, γ = 50: the explicit bound is <= 4e-4, dt = 0.01 is far above.
     let mut explicit = sim(4, 3, &a, gains(), 0.0)
         .unwrap()
@@ -262,7 +263,7 @@ fn stiff_adaptation_term() {
         .dt(0.01)
         .build()
         .unwrap();
-    stiffen(&mut explicit);
+    stiffen(&mut explicit, &a);
     assert!(matches!(
         explicit.step(),
         Err(ControlError::AdaptationStiff { .. })
@@ -273,11 +274,11 @@ fn stiff_adaptation_term() {
         .dt(0.01)
         .build()
         .unwrap();
-    stiffen(&mut semi);
+    stiffen(&mut semi, &a);
     for _ in 0..200 {
         semi.step().unwrap();
     }
-    // With Λ ≈ 100 I + data and λ = Λ a, the implicit term pulls â to a: bounded, and close.
+    // With Λ = 100 I and λ = Λ a (then data), the implicit term pulls â to a: bounded, and close.
     let err = semi.metrics().unwrap().mean_parameter_error;
     assert!(
         err.is_finite() && err < 0.5,
@@ -519,7 +520,6 @@ fn rates_below_a_min_are_those_of_the_projected_estimates() {
 #[test]
 fn stiffness_bound_scales_with_the_largest_adaptation_gain() {
     let (m, a) = (5, vec![0.5, 3.0, 0.2, 0.2, 3.0]);
-    let b = block_len(m);
     let step_with = |dt: f64| {
         let gains =
             AdaptationGains::new(50.0, vec![4.0; m], 0.1, DataWeight::Constant(1.0), 0.0).unwrap();
@@ -529,16 +529,7 @@ fn stiffness_bound_scales_with_the_largest_adaptation_gain() {
             .dt(dt)
             .build()
             .unwrap();
-        let mut x = s.state().to_vec();
-        for blk in x.chunks_exact_mut(b) {
-            for j in 0..m {
-                for c in j..m {
-                    blk[2 + m + packed_index(m, j, c)] = if c == j { 100.0 } else { 0.0 };
-                }
-                blk[2 + m + packed_len(m) + j] = 100.0 * a[j];
-            }
-        }
-        s.set_state(&x).unwrap();
+        stiffen(&mut s, &a);
         s.step()
     };
     assert!(step_with(0.9e-4).is_ok());

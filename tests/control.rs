@@ -713,7 +713,7 @@ fn snapshot_cost_rate_is_the_cost_derivative() {
         let dt = 1e-6;
         let mut sim = NonAdaptiveSimulation::builder(&start)
             .region(q.clone())
-            .density(phi.clone())
+            .density(phi)
             .law(law)
             .rule(EXACT)
             .dt(dt)
