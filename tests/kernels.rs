@@ -1745,3 +1745,54 @@ fn large_networks_value_matches_values_bitwise() {
         }
     }
 }
+
+/// The mixture's batched `values` skips a Gaussian beyond the cut-off of the batch's box
+/// whenever something positive is left (the offset, or a positive term near the box):
+/// the lanes are then bit for bit those of the mixture without the far term. The far term
+/// sits at 8.5σ to 8.8σ, where `e^(−d²/2σ²) / (σ√(2π)) ≈ 4 e^(−37)` ~ 1e-16 is still seen
+/// in the last bits of 0.1 (ulp 1.4e-17) and of the weak near term's 0.016 (the scalar
+/// `value`, which never cuts, differs), so the check would see the term kept.
+#[test]
+fn far_terms_are_skipped_when_something_positive_is_left() {
+    let g = |x: f64, y: f64, weight: f64| Gaussian {
+        mean: Point::new(x, y),
+        sigma: 0.1,
+        weight,
+    };
+    let pts: Vec<Point> = (0..BATCH)
+        .map(|k| {
+            Point::new(
+                0.85 + 0.03 * k as f64 / BATCH as f64,
+                0.1 * (k % 4) as f64 / 4.0,
+            )
+        })
+        .collect();
+    let b = batch_of(&pts, (Point::new(0.85, 0.0), Point::new(0.88, 0.1)));
+    let far = g(0.0, 0.05, 1.0);
+    // Weak enough (φ ≈ 0.016) that the far term shows in its last bits.
+    let near = g(0.9, 0.05, 1e-3);
+    // (with the far term, without it): the offset alone left, or a near term alone.
+    let cases = [
+        (
+            GaussianMixture::new(0.1, vec![far]).unwrap(),
+            GaussianMixture::new(0.1, vec![]).unwrap(),
+        ),
+        (
+            GaussianMixture::new(0.0, vec![far, near]).unwrap(),
+            GaussianMixture::new(0.0, vec![near]).unwrap(),
+        ),
+    ];
+    for (with_far, without) in &cases {
+        let (mut got, mut expected) = ([0.0; BATCH], [0.0; BATCH]);
+        with_far.values(&b, &mut got);
+        without.values(&b, &mut expected);
+        for (k, (x, y)) in got.iter().zip(&expected).enumerate() {
+            assert_eq!(x.to_bits(), y.to_bits(), "lane {k}: {x} vs {y}");
+            assert_ne!(
+                with_far.value(b.point(k)),
+                *y,
+                "lane {k}: the far term is invisible"
+            );
+        }
+    }
+}
