@@ -243,3 +243,203 @@ impl FanGeometry {
         Some(den)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::{CellShape, U, density_floor};
+    use crate::scale::{DensityScale, GaussianTerm};
+    use ladybug_geometry::Point;
+
+    fn close(got: f64, want: f64, rel: f64) -> bool {
+        (got - want).abs() <= rel * want.abs()
+    }
+
+    /// Convex, counter-clockwise: an irregular pentagon away from the origin, a triangle
+    /// and a thin quadrilateral (S/A large).
+    fn cells() -> Vec<Vec<Point>> {
+        let p = |x, y| Point::new(x, y);
+        vec![
+            vec![
+                p(2.0, 1.0),
+                p(3.5, 0.8),
+                p(4.2, 2.1),
+                p(3.0, 3.3),
+                p(1.9, 2.4),
+            ],
+            vec![p(-0.3, -0.2), p(0.5, -0.1), p(0.1, 0.6)],
+            vec![p(0.0, 0.0), p(1.0, 0.0), p(1.0, 0.01), p(0.0, 0.012)],
+        ]
+    }
+
+    /// The fan from `v_0`, as triangles of absolute coordinates.
+    fn fan(v: &[Point]) -> Vec<[Point; 3]> {
+        (1..v.len() - 1).map(|k| [v[0], v[k], v[k + 1]]).collect()
+    }
+
+    fn centroid(t: &[Point; 3]) -> Point {
+        Point::new(
+            (t[0].x + t[1].x + t[2].x) / 3.0,
+            (t[0].y + t[1].y + t[2].y) / 3.0,
+        )
+    }
+
+    #[test]
+    fn u_is_the_unit_roundoff() {
+        assert_eq!(U.to_bits(), 2f64.powi(-53).to_bits());
+    }
+
+    /// Every field against its definition, computed another way: the area by the shoelace
+    /// formula over the polygon's edges (not the fan), the radius and mean square from
+    /// absolute coordinates and the triangles' centroids. Rounding: coordinates ≤ 4.2 and
+    /// areas ≥ 0.01, so the shoelace sum loses at most ~ε X² / A ≈ 4e-13 relative; 1e-12.
+    #[test]
+    fn cell_shape_is_its_definition() {
+        for v in cells() {
+            let s = CellShape::of(&v);
+            let n = v.len();
+            let x_max = v
+                .iter()
+                .fold(0.0f64, |m, p| m.max(p.x.abs()).max(p.y.abs()));
+            assert_eq!(s.x_max.to_bits(), x_max.to_bits());
+            let size = v.iter().map(|p| (p - v[0]).norm()).fold(0.0, f64::max);
+            assert!(close(s.size, size, 1e-15), "{} vs {size}", s.size);
+            let area = 0.5
+                * (0..n)
+                    .map(|i| {
+                        let (a, b) = (v[i], v[(i + 1) % n]);
+                        a.x * b.y - b.x * a.y
+                    })
+                    .sum::<f64>();
+            assert!(close(s.area, area, 1e-12), "{} vs {area}", s.area);
+            let tris = fan(&v);
+            let cross: f64 = tris
+                .iter()
+                .map(|t| (t[1] - t[0]).norm() * (t[2] - t[0]).norm())
+                .sum();
+            assert!(
+                close(s.cross_sum, cross, 1e-14),
+                "{} vs {cross}",
+                s.cross_sum
+            );
+            let radius = tris
+                .iter()
+                .flat_map(|t| t.map(|a| (a - centroid(t)).norm()))
+                .fold(0.0, f64::max);
+            assert!(close(s.radius, radius, 1e-12), "{} vs {radius}", s.radius);
+            let mean_square = tris
+                .iter()
+                .map(|t| {
+                    ((t[0] - t[1]).norm_squared()
+                        + (t[1] - t[2]).norm_squared()
+                        + (t[2] - t[0]).norm_squared())
+                        / 36.0
+                })
+                .fold(0.0, f64::max);
+            assert!(close(s.mean_square, mean_square, 1e-12));
+            assert_eq!(s.triangles, n - 2);
+        }
+    }
+
+    /// The floors are the formulas of their docs (and of spec/quadrature.md, "The floor"),
+    /// from the shape's fields (checked above): the centroid's `u [(5 + 3·2^levels) X/h +
+    /// 5 S/A + 7 + points/16]` and the adaptive rule's `2u [12 X h/A + 3·2^depth X/h +
+    /// 5 S/A + 12 + pieces]`, to rounding of a few positive additions.
+    #[test]
+    fn floors_are_the_documented_formulas() {
+        for v in cells() {
+            let s = CellShape::of(&v);
+            let (xh, sa) = (s.x_max / s.size, s.cross_sum / s.area);
+            for levels in 0..4u32 {
+                let tiling = f64::from(1 << levels);
+                for points in [0usize, 49, 4000] {
+                    let want =
+                        U * ((5.0 + 3.0 * tiling) * xh + 5.0 * sa + 7.0 + points as f64 / 16.0);
+                    let got = s.centroid_floor(levels, points);
+                    assert!(
+                        close(got, want, 1e-14),
+                        "levels {levels}, points {points}: {got:e} vs {want:e}"
+                    );
+                    let want = 2.0
+                        * U
+                        * (12.0 * s.x_max * s.size / s.area
+                            + 3.0 * tiling * xh
+                            + 5.0 * sa
+                            + 12.0
+                            + points as f64);
+                    let got = s.adaptive_floor(levels, points);
+                    assert!(
+                        close(got, want, 1e-14),
+                        "depth {levels}, pieces {points}: {got:e} vs {want:e}"
+                    );
+                }
+            }
+        }
+    }
+
+    /// The density's part of the floor as its doc defines it, with the fan's centroids
+    /// found here: `u Σ_j min(w_j, 1) (4.3 X (D_j + r)/σ_j² + 4 min((D_j + r)²/(2σ_j²),
+    /// 745) + 1)`, where `D_j` (`d_j`) is the farthest (nearest) centroid's distance from
+    /// `μ_j`, `r` the triangles' radius, and the share `w_j = peak_j e^{−d_j²/(2σ_j²)} /
+    /// φ_low` with `φ_low = offset + Σ_j peak_j e^{−(D_j² + m)/(2σ_j²)}` (`m` the mean
+    /// square radius; 0 for a zero peak). Three terms (one chunk, one of them of zero
+    /// peak) and 21 (two chunks), with and without an offset. Rounding: exponentials and
+    /// about 100 positive additions, 1e-12 relative.
+    #[test]
+    fn density_floor_is_its_definition() {
+        for v in cells() {
+            let s = CellShape::of(&v);
+            let cs: Vec<Point> = fan(&v).iter().map(centroid).collect();
+            for count in [3usize, 21] {
+                let terms: Vec<GaussianTerm> = (0..count)
+                    .map(|j| GaussianTerm {
+                        mean: Point::new(0.37 * j as f64 - 1.0, 2.0 - 0.21 * j as f64),
+                        sigma: 0.3 + 0.05 * (j % 7) as f64,
+                        peak: if j == 1 { 0.0 } else { 1.0 + j as f64 },
+                    })
+                    .collect();
+                for offset in [0.0, 0.2] {
+                    let scale = DensityScale {
+                        offset,
+                        terms: &terms,
+                    };
+                    let dist = |t: &GaussianTerm| {
+                        let d = cs.iter().map(|c| (c - t.mean).norm());
+                        (
+                            d.clone().fold(f64::INFINITY, f64::min),
+                            d.fold(0.0, f64::max),
+                        )
+                    };
+                    let low: f64 = offset
+                        + terms
+                            .iter()
+                            .map(|t| {
+                                let far = dist(t).1;
+                                let z = (far * far + s.mean_square) / (2.0 * t.sigma * t.sigma);
+                                t.peak * (-z).exp()
+                            })
+                            .sum::<f64>();
+                    let want = U * terms
+                        .iter()
+                        .map(|t| {
+                            let (near, far) = dist(t);
+                            let share =
+                                t.peak * (-near * near / (2.0 * t.sigma * t.sigma)).exp() / low;
+                            let reach = far + s.radius;
+                            let exponent = (reach * reach / (2.0 * t.sigma * t.sigma)).min(745.0);
+                            share.min(1.0)
+                                * (4.3 * s.x_max * reach / (t.sigma * t.sigma)
+                                    + 4.0 * exponent
+                                    + 1.0)
+                        })
+                        .sum::<f64>();
+                    let got = density_floor(&v, &s, &scale);
+                    assert!(want > 0.0);
+                    assert!(
+                        close(got, want, 1e-12),
+                        "{count} terms, offset {offset}: {got:e} vs {want:e}"
+                    );
+                }
+            }
+        }
+    }
+}
