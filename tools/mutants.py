@@ -104,11 +104,10 @@ def function_name(m):
     return (m.get("function") or {}).get("function_name") or ""
 
 
-def draw(mutants, seed, per_crate, crates=None, rng=None):
-    """The stratified sample: per crate, each group's minimum, then a uniform fill.
-    One generator for all four crates in order (the original draw), or `rng` for the
-    `crates` named (a redraw of one crate)."""
-    rng = rng or random.Random(seed)
+def draw(mutants, rng, per_crate, crates=None):
+    """The stratified sample: per crate, each group's minimum, then a uniform fill, from
+    the generator `rng`: `random.Random(seed)` for all four crates in order (the original
+    draw), or `random.Random("<seed>:<crate>")` for a redraw of one crate."""
     chosen, report = [], []
     for crate in crates or CRATES:
         pool = sorted((m["name"], m) for m in mutants if m["package"] == crate)
@@ -153,7 +152,7 @@ def redraw_crate(args):
     header = [l for l in lines if l.startswith("#")]
     kept = [l for l in lines if l and not l.startswith("#") and package_of(l) != crate]
     seed = f"{args.seed}:{crate}"
-    fresh, report = draw(list_mutants(), seed, args.per_crate, [crate], random.Random(seed))
+    fresh, report = draw(list_mutants(), random.Random(seed), args.per_crate, [crate])
     header = [l for l in header if not l.startswith(f"#   {crate},")]
     header.append(
         f"# redrawn: {crate} at commit {git_head()} by `python3 tools/mutants.py sample"
@@ -172,7 +171,7 @@ def cmd_sample(args):
     if args.redraw_crate:
         return redraw_crate(args)
     mutants = list_mutants()
-    chosen, report = draw(mutants, args.seed, args.per_crate)
+    chosen, report = draw(mutants, random.Random(args.seed), args.per_crate)
     lines = [
         "# The mutation sample of issue 16, drawn by `python3 tools/mutants.py sample"
         f" --seed {args.seed} --per-crate {args.per_crate}`.",
