@@ -919,3 +919,152 @@ mod auto_rule {
         }
     }
 }
+
+/// The paper's grid is laid over the cell's own bounding box: a rectangle moved from the
+/// origin to (2, −1), with the density moved along, gets the same 49 points moved, so
+/// the same mass and the centroid moved (to rounding of coordinates ≤ 3).
+#[test]
+fn paper_grid_moves_with_its_cell() {
+    let at_origin = ConvexPolygon::rectangle(0.0, 0.0, 0.7, 0.35).unwrap();
+    let moved = ConvexPolygon::rectangle(2.0, -1.0, 2.7, -0.65).unwrap();
+    let shift = Vector::new(2.0, -1.0);
+    let a = coverage_moments(at_origin.view(), Point::origin(), &Rule::PaperGrid, |q| {
+        1.0 + q.x * q.y
+    })
+    .unwrap();
+    let b = coverage_moments(
+        moved.view(),
+        Point::origin() + shift,
+        &Rule::PaperGrid,
+        |q| {
+            let p = q - shift;
+            1.0 + p.x * p.y
+        },
+    )
+    .unwrap();
+    assert_eq!(b.report.evaluations, 49);
+    assert!(
+        (a.mass - b.mass).abs() < 1e-14 * a.mass,
+        "{} vs {}",
+        a.mass,
+        b.mass
+    );
+    let (ca, cb) = (a.centroid, b.centroid - shift);
+    assert!((ca - cb).norm() < 1e-14, "{ca:?} vs {cb:?}");
+}
+
+/// `DensityScale::is_valid` is its doc: every number finite, offset and peaks ≥ 0, every
+/// σ > 0. Each field made invalid in turn, by NaN, an infinity or a sign.
+#[test]
+fn density_scale_validity_is_field_by_field() {
+    use ladybug_quadrature::{DensityScale, GaussianTerm};
+    let good = GaussianTerm {
+        mean: Point::new(0.5, 0.5),
+        sigma: 0.2,
+        peak: 3.0,
+    };
+    let zero_peak = GaussianTerm { peak: 0.0, ..good };
+    assert!(
+        DensityScale {
+            offset: 0.0,
+            terms: &[good, zero_peak]
+        }
+        .is_valid()
+    );
+    assert!(
+        DensityScale {
+            offset: 1.5,
+            terms: &[]
+        }
+        .is_valid()
+    );
+    for offset in [-0.1, f64::NAN, f64::INFINITY] {
+        assert!(
+            !DensityScale {
+                offset,
+                terms: &[good]
+            }
+            .is_valid(),
+            "offset {offset}"
+        );
+    }
+    let bad = [
+        GaussianTerm {
+            mean: Point::new(f64::NAN, 0.5),
+            ..good
+        },
+        GaussianTerm {
+            mean: Point::new(0.5, f64::INFINITY),
+            ..good
+        },
+        GaussianTerm { sigma: 0.0, ..good },
+        GaussianTerm {
+            sigma: -0.2,
+            ..good
+        },
+        GaussianTerm {
+            sigma: f64::INFINITY,
+            ..good
+        },
+        GaussianTerm { peak: -1.0, ..good },
+        GaussianTerm {
+            peak: f64::NAN,
+            ..good
+        },
+    ];
+    for t in bad {
+        let scale = DensityScale {
+            offset: 0.5,
+            terms: &[good, t],
+        };
+        assert!(!scale.is_valid(), "{t:?}");
+    }
+}
+
+/// `Rule::for_cell` leaves an adaptive rule as it is when its tolerance is invalid (so
+/// that integrating reports it) or the density's scale is (so that no floor is derived
+/// from it); with both valid it resolves the rule for the cell.
+#[test]
+fn for_cell_resolves_only_valid_adaptive_rules() {
+    use ladybug_quadrature::{DensityScale, GaussianTerm};
+    let cell = ConvexPolygon::unit_square();
+    let good = [GaussianTerm {
+        mean: Point::new(0.5, 0.5),
+        sigma: 0.2,
+        peak: 3.0,
+    }];
+    let bad = [GaussianTerm {
+        sigma: f64::NAN,
+        ..good[0]
+    }];
+    let (valid, invalid) = (
+        DensityScale {
+            offset: 0.1,
+            terms: &good,
+        },
+        DensityScale {
+            offset: 0.1,
+            terms: &bad,
+        },
+    );
+    let adaptive = |tolerance| Rule::Adaptive {
+        tolerance,
+        max_evaluations: 10_000,
+    };
+    for tolerance in [0.0, -1e-6, f64::NAN] {
+        let r = adaptive(tolerance);
+        let resolved = r.for_cell(cell.view(), Some(&valid));
+        assert!(
+            matches!(resolved, Rule::Adaptive { tolerance: t, .. } if t.to_bits() == tolerance.to_bits()),
+            "tolerance {tolerance}: {resolved:?}"
+        );
+    }
+    assert_eq!(
+        adaptive(1e-8).for_cell(cell.view(), Some(&invalid)),
+        adaptive(1e-8)
+    );
+    assert!(matches!(
+        adaptive(1e-8).for_cell(cell.view(), Some(&valid)),
+        Rule::Cell(_)
+    ));
+}
