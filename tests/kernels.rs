@@ -1789,8 +1789,8 @@ fn far_terms_are_skipped_when_something_positive_is_left() {
         for (k, (x, y)) in got.iter().zip(&expected).enumerate() {
             assert_eq!(x.to_bits(), y.to_bits(), "lane {k}: {x} vs {y}");
             assert_ne!(
-                with_far.value(b.point(k)),
-                *y,
+                with_far.value(b.point(k)).to_bits(),
+                y.to_bits(),
                 "lane {k}: the far term is invisible"
             );
         }
