@@ -398,3 +398,35 @@ fn adaptive_steps_have_the_same_bits_at_every_level() {
         assert_same_bits(&format!("adaptive state, {method:?}"), &results);
     }
 }
+
+/// `dispatch` runs its operation with the token of the active level (pulp's `V4` for
+/// AVX-512, `V3` for AVX2, `Scalar` for the baseline), forced or the best by default;
+/// and a level prints as its name.
+#[test]
+fn dispatch_runs_at_the_active_level() {
+    struct Token;
+    impl simd::WithSimd for Token {
+        type Output = &'static str;
+        #[inline(always)]
+        fn with_simd<S: simd::Simd>(self, _: S) -> &'static str {
+            std::any::type_name::<S>()
+        }
+    }
+    let token = |l: SimdLevel| match l {
+        SimdLevel::Baseline => "Scalar",
+        SimdLevel::Avx2 => "V3",
+        SimdLevel::Avx512 => "V4",
+    };
+    for l in SimdLevel::ALL {
+        assert_eq!(format!("{l}"), l.name());
+    }
+    for (l, ran) in at_each_level(|| simd::dispatch(Token)) {
+        assert!(ran.ends_with(token(l)), "forced {l}: ran {ran}");
+    }
+    let _guard = LEVEL.lock().unwrap_or_else(|e| e.into_inner());
+    let ran = simd::dispatch(Token);
+    assert!(
+        ran.ends_with(token(SimdLevel::best())),
+        "by default: ran {ran}"
+    );
+}
