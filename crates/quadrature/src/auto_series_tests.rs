@@ -1,7 +1,7 @@
 //! Tests of the accuracy-driven rule's series bound ([`super::Sums`]) against terms
 //! computed independently of its recurrence.
 
-use super::{REFINE_T, SERIES, Sums};
+use super::{REFINE_T, SERIES, Sums, decay_bound};
 
 /// The terms `c_n = Ĥₙ(D) tⁿ/n!` from `Ĥₙ(D) = E[(D + Z)ⁿ] = Σ_k C(n, 2k) D^{n−2k}
 /// (2k − 1)!!` (spec/quadrature.md), i.e. `c_n = Σ_k (tD)^{n−2k}/(n−2k)! · (t²/2)^k/k!`:
@@ -21,21 +21,10 @@ fn terms(t: f64, dist: f64, count: usize) -> Vec<f64> {
         .collect()
 }
 
-/// The closed form of the Cauchy estimate (spec/quadrature.md, "wide terms"):
-/// `2 e^{D²/4} (e/n)^{n/2} tⁿ` with `n = max(d, 1)`, where `n ≥ D²/4` and the ratio
-/// `t √(e/(n + 1)) ≤ 1/2`; otherwise no bound.
-fn cauchy(d: usize, t: f64, dist: f64) -> f64 {
-    let n = d.max(1) as f64;
-    if n < 0.25 * dist * dist || t * (std::f64::consts::E / (n + 1.0)).sqrt() > 0.5 {
-        return f64::INFINITY;
-    }
-    2.0 * (0.25 * dist * dist + 0.5 * n * (1.0 - n.ln()) + n * t.ln()).exp()
-}
-
 /// One term's bound `Σ_j w_j S_j(d)` (`S(d) = Σ_{n≥d} c_n`), for d = 0..=30, against
 /// the tails of the independent terms (300 of them: beyond, each `c_n` is below 1e-40
-/// of `S(0)` for these t and D): never below `w S(d)` (`w min(S(d), Cauchy)` for a wide
-/// term, t > 0.2), and above it by at most what the documented cuts allow: `1e-3
+/// of `S(0)` for these t and D): never below `w S(d)` (for a wide term, t > 0.2,
+/// `w min(S(d), decay_bound)`, the Cauchy closed form of auto.rs), and above it by at most what the documented cuts allow: `1e-3
 /// target` for stopping at a negligible rest (twice for a wide term: also for keeping
 /// the series where `w S(d)` is negligible), the ratio bound `4 max(c_40, c_39)` at
 /// the series' end, or the `1e-13 S(0)` margin of its closed-form rest; plus rounding
@@ -65,7 +54,7 @@ fn series_bound_is_the_tail_of_the_series() {
                         let tail: f64 = c[d..].iter().sum();
                         let mut exact = w * tail;
                         if t > REFINE_T {
-                            let k = w * cauchy(d, t, dist);
+                            let k = w * decay_bound(d as u32, t, dist);
                             if k < exact {
                                 cauchy_active += 1;
                                 exact = k;
