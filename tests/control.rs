@@ -698,7 +698,7 @@ fn the_flat_state_is_the_robots_positions() {
 /// ‖e_i‖²`, whatever f): against a forward difference of the snapshot's own cost over one
 /// Euler step of 1e-6. The density is quadratic and the rule exact for `φ ‖q − p‖²`
 /// (degree 4 ≤ 6), so H is exact to rounding and the difference is dH/dt up to
-/// `dt/2 · |d²H/dt²|` (relative ~1e-6 here; 3.8e-7 measured) plus rounding `ε H / dt`
+/// `dt/2 · |d²H/dt²|` (relative ~1e-6 here; 3.8e-7 and 4.0e-6 measured) plus rounding `ε H / dt`
 /// (~1e-10): 1e-4 relative leaves a wide margin, and a sign error is off by 2.
 #[test]
 fn snapshot_cost_rate_is_the_cost_derivative() {
@@ -723,6 +723,10 @@ fn snapshot_cost_rate_is_the_cost_derivative() {
         sim.step().unwrap();
         let after = sim.snapshot().unwrap();
         let difference = (after.cost - before.cost) / dt;
+        eprintln!(
+            "f = {f}: |forward difference − cost_rate| / |cost_rate| = {:.1e}",
+            ((difference - before.cost_rate) / before.cost_rate).abs()
+        );
         assert!(before.cost_rate < 0.0, "f = {f}: {}", before.cost_rate);
         assert!(
             (difference - before.cost_rate).abs() < 1e-4 * before.cost_rate.abs(),

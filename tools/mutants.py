@@ -355,9 +355,11 @@ def cmd_summary(args):
     )
     sample = set(read_sample(args.sample))
     results, baselines = {}, []  # name -> (package, outcome, seconds); a rerun replaces
+    cost = []  # per run: (run, {package: [mutants, seconds]}), every mutant the run tested
     for d in dirs:
         f = d / "outcomes.json" if d.name == "mutants.out" else d / "mutants.out" / "outcomes.json"
         data = json.loads(f.read_text())
+        run_cost = {}
         for o in data["outcomes"]:
             scenario = o["scenario"]
             if scenario == "Baseline":
@@ -366,6 +368,10 @@ def cmd_summary(args):
             m = scenario["Mutant"]
             seconds = sum(p["duration"] for p in o.get("phase_results", []))
             results[m["name"]] = (m["package"], o["summary"], seconds)
+            c = run_cost.setdefault(m["package"], [0, 0.0])
+            c[0] += 1
+            c[1] += seconds
+        cost.append((f.parent.parent.name, run_cost))
     empty = dict(mutants=0, caught=0, missed=0, unviable=0, timeouts=0, other=0)
     rows = {c: dict(empty) for c in CRATES}
     missed, per_mutant, extras = [], [], []
@@ -405,6 +411,14 @@ def cmd_summary(args):
             f"\nWall time per mutant (build + test): median {statistics.median(per_mutant):.1f} s,"
             f" min {min(per_mutant):.1f} s, max {max(per_mutant):.1f} s over {len(per_mutant)} mutants."
         )
+    print("\nMutant time per run and crate (build + test, summed; every mutant the run tested):\n")
+    print("| run | " + " | ".join(c.removeprefix("ladybug-") for c in CRATES) + " |")
+    print("|---|" + "---:|" * len(CRATES))
+    for run, run_cost in cost:
+        cells = [
+            f"{run_cost[c][0]} in {run_cost[c][1] / 60:.1f} min" if c in run_cost else "" for c in CRATES
+        ]
+        print(f"| {run} | " + " | ".join(cells) + " |")
     for name, phases in baselines:
         parts = ", ".join(f"{p['phase'].lower()} {p['duration']:.1f} s" for p in phases)
         print(f"Baseline of {name}: {parts}.")
