@@ -256,4 +256,33 @@ mod tests {
             "ranks out of order along the line"
         );
     }
+
+    /// Robots spread uniformly over the unit square (2000 of them): consecutive ranks
+    /// are near each other, which is what the order is for (each insertion's walk starts
+    /// at the site inserted before it). The buckets have side h = √(1/n), about one site
+    /// each, and the Hilbert curve steps between adjacent buckets, so a step between
+    /// consecutive sites spans a bucket or two on average (a run of empty buckets is
+    /// rare at a mean of one site per bucket): its mean is a small multiple of h. An
+    /// order that ignores position (input order, one bucket for all) has the mean
+    /// distance of two independent uniform points of the unit square,
+    /// (2 + √2 + 5 ln(1 + √2))/15 ≈ 0.521 ≈ 23 h. Measured on this set: 1.07 h, and
+    /// 0.521 with the buckets merged into one (the mutant `hilbert.rs:50:22`, which
+    /// changes no cell, only the cost of every insertion's walk); the bound 4 h lies
+    /// well between the two.
+    #[test]
+    fn squares_are_walked_by_short_steps() {
+        let g = crate::delaunay::tests::pseudo_random(2000, 11);
+        let mut mesh = Mesh::default();
+        mesh.order_sites(&g);
+        let mut robots = mesh.robot.clone();
+        robots.sort_unstable();
+        assert!(robots.iter().copied().eq(0..g.len()), "a permutation");
+        let steps = mesh.pos.windows(2).map(|w| (w[1] - w[0]).norm());
+        let mean = steps.sum::<f64>() / (g.len() - 1) as f64;
+        let h = (1.0 / g.len() as f64).sqrt();
+        assert!(
+            mean < 4.0 * h,
+            "mean step {mean} between consecutive ranks, h = {h}"
+        );
+    }
 }
