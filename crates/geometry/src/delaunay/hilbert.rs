@@ -195,12 +195,16 @@ mod tests {
         }
     }
 
-    /// The largest distance between sites of consecutive rank.
-    fn longest_jump(mesh: &Mesh) -> f64 {
-        mesh.pos
-            .windows(2)
-            .map(|w| (w[1] - w[0]).norm())
-            .fold(0.0, f64::max)
+    /// The distances between sites of consecutive rank.
+    fn steps(mesh: &Mesh) -> impl Iterator<Item = f64> + '_ {
+        mesh.pos.windows(2).map(|w| (w[1] - w[0]).norm())
+    }
+
+    /// `order_sites` ranked every one of `n` generators exactly once.
+    fn assert_ranks_a_permutation(mesh: &Mesh, n: usize) {
+        let mut robots = mesh.robot.clone();
+        robots.sort_unstable();
+        assert!(robots.iter().copied().eq(0..n), "a permutation");
     }
 
     /// Robots spread over a long thin box (100 × 1, 400 of them): the bucket grid is
@@ -218,10 +222,8 @@ mod tests {
             .collect();
         let mut mesh = Mesh::default();
         mesh.order_sites(&g);
-        let mut robots = mesh.robot.clone();
-        robots.sort_unstable();
-        assert!(robots.iter().copied().eq(0..g.len()), "a permutation");
-        let jump = longest_jump(&mesh);
+        assert_ranks_a_permutation(&mesh, g.len());
+        let jump = steps(&mesh).fold(0.0, f64::max);
         assert!(jump < 10.0, "a jump of {jump} between consecutive ranks");
     }
 
@@ -274,12 +276,12 @@ mod tests {
         let g = crate::delaunay::tests::pseudo_random(2000, 11);
         let mut mesh = Mesh::default();
         mesh.order_sites(&g);
-        let mut robots = mesh.robot.clone();
-        robots.sort_unstable();
-        assert!(robots.iter().copied().eq(0..g.len()), "a permutation");
-        let steps = mesh.pos.windows(2).map(|w| (w[1] - w[0]).norm());
-        let mean = steps.sum::<f64>() / (g.len() - 1) as f64;
+        assert_ranks_a_permutation(&mesh, g.len());
+        let mean = steps(&mesh).sum::<f64>() / (g.len() - 1) as f64;
         let h = (1.0 / g.len() as f64).sqrt();
+        // Printed for docs/testing.md: `cargo test -p ladybug-geometry --lib
+        // squares_are_walked -- --nocapture`.
+        eprintln!("mean step between consecutive ranks: {:.2} h", mean / h);
         assert!(
             mean < 4.0 * h,
             "mean step {mean} between consecutive ranks, h = {h}"
