@@ -237,3 +237,145 @@ fn carried_partitions_do_not_depend_on_threads() {
         2,
     );
 }
+
+/// `network_coverage` (the cost H and every cell's quantities, eq. 1–4) integrates the
+/// cells in parallel and sums H in robot order: the same bits as the plain cell-by-cell
+/// loop over `cell_coverage` (the oracle, here), in 1-, 2- and 3-thread pools, with the
+/// accuracy-driven rule the built-in scenarios use.
+#[test]
+fn network_coverage_is_the_cell_by_cell_loop_on_any_threads() {
+    use ladybug_control::{CellCoverage, GaussianMixture, cell_coverage, network_coverage};
+    use ladybug_geometry::VoronoiPartition;
+    use ladybug_quadrature::{DEFAULT_TOLERANCE, Rule};
+    let q = ConvexPolygon::unit_square();
+    let sites = starts(600);
+    let v = VoronoiPartition::new(&q, &sites).unwrap();
+    let phi = GaussianMixture::paper();
+    let rule = Rule::auto(DEFAULT_TOLERANCE).unwrap();
+    let bits = |c: &CellCoverage| {
+        [
+            c.mass,
+            c.moment.x,
+            c.moment.y,
+            c.centroid.x,
+            c.centroid.y,
+            c.cost,
+        ]
+        .map(f64::to_bits)
+        .to_vec()
+    };
+    let mut want_cost = 0.0;
+    let mut want = Vec::new();
+    for (i, &p) in sites.iter().enumerate() {
+        let c = cell_coverage(v.cell(i), p, &phi, &rule).unwrap();
+        want_cost += c.cost;
+        want.push(bits(&c));
+    }
+    for threads in [1, 2, 3] {
+        let mut out = vec![];
+        let cost = pool(threads)
+            .install(|| network_coverage(&v, &phi, &rule, &mut out))
+            .unwrap();
+        assert_eq!(cost.to_bits(), want_cost.to_bits(), "{threads} threads: H");
+        assert_eq!(out.len(), want.len());
+        for (i, (c, w)) in out.iter().zip(&want).enumerate() {
+            assert_eq!(&bits(c), w, "{threads} threads, cell {i}");
+        }
+    }
+}
+
+/// A density that is zero on the half of the unit square away from robot 0: every cell
+/// there has zero mass, so several robots fail, robot 0 not; the error names the first of
+/// them in index order (as the cell-by-cell loop finds it), whatever the thread count.
+#[test]
+fn network_coverage_names_the_first_failing_robot() {
+    use ladybug_control::{
+        ControlError, SensoryFunction, cell_coverage, network_coverage, values_chunk_per_point,
+    };
+    use ladybug_geometry::VoronoiPartition;
+    use ladybug_quadrature::{BATCH, DensityScale, PointBatch, Rule};
+    /// φ = 1 on the side of x = 1/2 where robot 0 is (`self.0`: that side is x < 1/2), 0 on the other.
+    struct Half(bool);
+    impl SensoryFunction for Half {
+        fn value(&self, q: Point) -> f64 {
+            if (q.x < 0.5) == self.0 { 1.0 } else { 0.0 }
+        }
+        fn values_chunk(&self, batches: &[PointBatch], out: &mut [[f64; BATCH]]) {
+            values_chunk_per_point(self, batches, out);
+        }
+        fn lower_bound_on(&self, _: &ConvexPolygon) -> (f64, Point) {
+            (0.0, Point::new(0.5, 0.5))
+        }
+        fn length_scales(&self) -> Option<DensityScale<'_>> {
+            None
+        }
+    }
+    let q = ConvexPolygon::unit_square();
+    let sites = starts(600);
+    let v = VoronoiPartition::new(&q, &sites).unwrap();
+    let rule = Rule::default();
+    let phi = Half(sites[0].x < 0.5);
+    let failing: Vec<usize> = (0..sites.len())
+        .filter(|&i| cell_coverage(v.cell(i), sites[i], &phi, &rule).is_err())
+        .collect();
+    // Many failures, not starting at robot 0: picking any other than the first would show.
+    assert!(failing.len() > 100 && failing[0] > 0, "{failing:?}");
+    for threads in [1, 2, 3] {
+        let mut out = vec![];
+        match pool(threads).install(|| network_coverage(&v, &phi, &rule, &mut out)) {
+            Err(ControlError::Quadrature { robot, .. }) => {
+                assert_eq!(robot, failing[0], "{threads} threads")
+            }
+            other => panic!("{threads} threads: {other:?}"),
+        }
+    }
+}
+
+/// The adaptive run's metrics (V, eq. 27; H; the errors; `mineig Λ_i`, eq. 34) are
+/// computed per robot in parallel and summed in robot order: the same bits in 1-, 2- and
+/// 3-thread pools, and `mineig Λ_i` is nalgebra's full `SymmetricEigen` (the oracle; the
+/// library asks for the eigenvalues alone).
+#[test]
+fn adaptive_metrics_do_not_depend_on_threads() {
+    let basis = BasisNetwork::paper();
+    let mut a = vec![0.1; 10];
+    a[1] = 100.0;
+    a[9] = 100.0;
+    let run = |threads: usize| {
+        pool(threads).install(|| {
+            let truth = basis.with_parameters(a.clone(), 0.1).unwrap();
+            let mut sim = AdaptiveSimulation::builder(&starts(600))
+                .truth(truth)
+                .ladybug(10.0, 5)
+                .dt(0.005)
+                .build()
+                .unwrap();
+            for _ in 0..20 {
+                sim.step().unwrap();
+            }
+            let m = sim.metrics().unwrap();
+            let oracle: Vec<u64> = (0..600)
+                .map(|i| {
+                    let l = sim.learner(i).lambda_matrix();
+                    nalgebra::SymmetricEigen::new(l).eigenvalues.min().to_bits()
+                })
+                .collect();
+            let got: Vec<u64> = m.pe_eigenvalues.iter().map(|e| e.to_bits()).collect();
+            assert_eq!(got, oracle, "{threads} threads: mineig Λ_i");
+            // Λ_i has grown from 0 along the path: the bits compared are not all zeros.
+            assert!(m.pe_eigenvalues.iter().any(|&e| e > 0.0));
+            let scalars = [
+                m.lyapunov,
+                m.cost,
+                m.mean_true_error,
+                m.mean_estimated_error,
+                m.mean_parameter_error,
+            ];
+            (scalars.map(f64::to_bits), got)
+        })
+    };
+    let one = run(1);
+    for threads in [2, 3] {
+        assert_eq!(one, run(threads), "1 and {threads} threads differ");
+    }
+}

@@ -3,6 +3,7 @@
 use crate::{ControlError, SensoryFunction};
 use ladybug_geometry::{ConvexPolygon, Point, PolygonView, Vector, VoronoiPartition};
 use ladybug_quadrature::{QuadratureError, Rule, coverage_moments_batched};
+use rayon::prelude::*;
 
 /// The coverage quantities of one robot's cell.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -52,19 +53,30 @@ pub fn cell_coverage(
 /// Every robot's coverage quantities for a computed partition, into `out` (reused), and
 /// the cost `H(P) = Σ_i ∫_{V_i} ½ ‖q − p_i‖² φ(q) dq` (eq. 1).
 ///
+/// The cells are integrated in parallel (rayon's global pool, at least 64 cells per
+/// task, as the network's step) and `H` summed in robot order, so the
+/// result is the same, bit for bit, for any number of threads.
+///
 /// # Errors
-/// [`ControlError::Quadrature`] naming the robot.
+/// [`ControlError::Quadrature`] naming the first robot (in index order) whose cell fails.
 pub fn network_coverage(
     partition: &VoronoiPartition,
     phi: &dyn SensoryFunction,
     rule: &Rule,
     out: &mut Vec<CellCoverage>,
 ) -> Result<f64, ControlError> {
+    let generators = partition.generators();
+    let results: Vec<Result<CellCoverage, QuadratureError>> = generators
+        .par_iter()
+        .enumerate()
+        .with_min_len(crate::network::MIN_ROBOTS_PER_TASK)
+        .map(|(i, &p)| cell_coverage(partition.cell(i), p, phi, rule))
+        .collect();
     out.clear();
+    out.reserve(results.len());
     let mut cost = 0.0;
-    for (i, &p) in partition.generators().iter().enumerate() {
-        let c = cell_coverage(partition.cell(i), p, phi, rule)
-            .map_err(|source| ControlError::Quadrature { robot: i, source })?;
+    for (i, r) in results.into_iter().enumerate() {
+        let c = r.map_err(|source| ControlError::Quadrature { robot: i, source })?;
         cost += c.cost;
         out.push(c);
     }

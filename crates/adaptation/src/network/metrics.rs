@@ -1,10 +1,10 @@
 //! The metrics of an adaptive run (sec. IV): `V` (eq. 27), `H` (eq. 1), the errors and
 //! `mineig Λ_i` (eq. 34).
 
-use super::AdaptiveSimulation;
+use super::{AdaptiveSimulation, MIN_ROBOTS_PER_TASK};
 use crate::robot::compact_len;
 use ladybug_control::{ControlError, SensoryFunction, network_coverage};
-use nalgebra::SymmetricEigen;
+use rayon::prelude::*;
 
 /// The metrics of the adaptive run at one instant (sec. IV).
 #[derive(Debug, Clone, PartialEq)]
@@ -64,21 +64,32 @@ impl<S: SensoryFunction> AdaptiveSimulation<S> {
             &self.sys.rule,
             &mut cells,
         )?;
+        // Per robot, in parallel: `ã_iᵀ Γ⁻¹ ã_i`, `‖ã_i‖²` and `mineig Λ_i` (eigenvalues
+        // only: the same bits as `SymmetricEigen::new`, whose eigenvectors are accumulated
+        // beside the same QR sweeps); the sums are then taken in robot order.
+        let this = &*self;
+        let per_robot: Vec<(f64, f64, f64)> = (0..n)
+            .into_par_iter()
+            .with_min_len(MIN_ROBOTS_PER_TASK)
+            .map(|i| {
+                let l = this.learner(i);
+                let mut q = 0.0;
+                let mut e2 = 0.0;
+                for j in 0..m {
+                    let d = l.a_hat[j] - this.truth_parameters[j];
+                    q += d * d / this.sys.gains.gain()[j];
+                    e2 += d * d;
+                }
+                (q, e2, l.lambda_matrix().symmetric_eigenvalues().min())
+            })
+            .collect();
         let mut lyapunov = cost;
         let mut param_err = 0.0;
         let mut pe = Vec::with_capacity(n);
-        for i in 0..n {
-            let l = self.learner(i);
-            let mut q = 0.0;
-            let mut e2 = 0.0;
-            for j in 0..m {
-                let d = l.a_hat[j] - self.truth_parameters[j];
-                q += d * d / self.sys.gains.gain()[j];
-                e2 += d * d;
-            }
+        for (q, e2, eig) in per_robot {
             lyapunov += 0.5 * q;
             param_err += e2.sqrt();
-            pe.push(SymmetricEigen::new(l.lambda_matrix()).eigenvalues.min());
+            pe.push(eig);
         }
         let est = self.sys.estimates();
         Ok(AdaptiveMetrics {
