@@ -3,7 +3,6 @@
 use crate::{ControlError, SensoryFunction};
 use ladybug_geometry::{ConvexPolygon, Point, PolygonView, Vector, VoronoiPartition};
 use ladybug_quadrature::{QuadratureError, Rule, coverage_moments_batched};
-use rayon::prelude::*;
 
 /// The coverage quantities of one robot's cell.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -65,6 +64,7 @@ pub fn network_coverage(
     rule: &Rule,
     out: &mut Vec<CellCoverage>,
 ) -> Result<f64, ControlError> {
+    use rayon::prelude::*;
     let generators = partition.generators();
     let results: Vec<Result<CellCoverage, QuadratureError>> = generators
         .par_iter()
