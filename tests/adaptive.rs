@@ -701,3 +701,214 @@ fn steps_project_robots_outside_q_back_and_count_them() {
         assert_eq!(s.system().projections(), 2, "{method:?}: a robot left Q");
     }
 }
+
+/// Deterministic numbers in [lo, hi) for the rate tests below (a 64-bit LCG).
+struct Lcg(u64);
+
+impl Lcg {
+    fn next(&mut self, lo: f64, hi: f64) -> f64 {
+        self.0 = self
+            .0
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        lo + (hi - lo) * ((self.0 >> 11) as f64 / (1u64 << 53) as f64)
+    }
+}
+
+/// One robot's rates (`robot_rates`) with non-zero data integrals, against eq. 19–24
+/// written out: `Λ̇ = w K_i K_iᵀ`, `λ̇ = w K_i φ_i` with `w = ‖u_i‖²` (eq. 19–20, the
+/// paper's weighting), and `â̇ = Γ (â̇_pre − I_proj â̇_pre)`, `â̇_pre = −F â − γ (Λ â − λ)`
+/// (eq. 22–24; F â as the library computes it, which `tests/kernels.rs` checks against
+/// plain eq. 21), Λ â by nalgebra from a random positive definite Λ (`B Bᵀ`) and λ of
+/// both signs. Some estimates sit at `a_min` so that the projection (eq. 24) acts.
+/// Tolerance: the library sums Λ â over c in another order, `(m + 1) ε Σ_c |Λ_jc â_c|`,
+/// and the few operations of eq. 22 add `4 ε` of each term's size.
+#[test]
+fn robot_rates_are_eq_19_to_24_with_data_integrals() {
+    use ladybug_adaptation::{
+        AdaptiveContext, AdaptiveRobotInput, LearnerView, RobotWorkspace, robot_rates,
+    };
+    use ladybug_geometry::VoronoiPartition;
+    let q = ConvexPolygon::unit_square();
+    let net = BasisNetwork::paper();
+    let m = net.len();
+    let robots = starts(12, 0x5a7e);
+    let v = VoronoiPartition::new(&q, &robots).unwrap();
+    let mut r = Lcg(0x1e55);
+    let gain: Vec<f64> = (0..m).map(|_| r.next(0.5, 2.0)).collect();
+    let (gamma, a_min) = (3.0, 0.1);
+    let gains =
+        AdaptationGains::new(gamma, gain.clone(), a_min, DataWeight::SpeedSquared, 0.0).unwrap();
+    let rule = Rule::default();
+    let ctx = AdaptiveContext {
+        region: &q,
+        basis: &net,
+        gains: &gains,
+        k: 1.0,
+        rule: &rule,
+        dt: None,
+    };
+    let eps = f64::EPSILON;
+    let (mut frozen, mut free) = (0, 0);
+    let mut ws = RobotWorkspace::default();
+    for (i, &p) in robots.iter().enumerate() {
+        let a_hat: Vec<f64> = (0..m)
+            .map(|j| {
+                if (i + j) % 4 == 0 {
+                    a_min
+                } else {
+                    r.next(1.0, 20.0)
+                }
+            })
+            .collect();
+        let b = DMatrix::from_fn(m, m, |_, _| r.next(-1.0, 1.0));
+        let big = &b * b.transpose();
+        let mut packed = vec![0.0; packed_len(m)];
+        for j in 0..m {
+            for c in j..m {
+                packed[packed_index(m, j, c)] = big[(j, c)];
+            }
+        }
+        let small: Vec<f64> = (0..m).map(|_| r.next(-5.0, 5.0)).collect();
+        let measurement = r.next(0.5, 4.0);
+        let input = AdaptiveRobotInput {
+            time: 0.0,
+            position: p,
+            exploration_gain: if i % 2 == 0 { 4.0 } else { -4.0 },
+            cell: v.cell(i),
+            learner: LearnerView {
+                a_hat: &a_hat,
+                big_lambda: &packed,
+                small_lambda: &small,
+            },
+            measurement,
+            neighbours: &[],
+        };
+        let mut out = vec![0.0; block_len(m)];
+        let est = robot_rates(&ctx, &input, &mut ws, &mut out).unwrap();
+        let (u, a_rate) = ((out[0], out[1]), &out[2..2 + m]);
+        let big_rate = &out[2 + m..2 + m + packed_len(m)];
+        let small_rate = &out[2 + m + packed_len(m)..];
+        // eq. 19–20 with w = ‖u‖².
+        let w = u.0 * u.0 + u.1 * u.1;
+        assert!(
+            w > 0.0,
+            "robot {i}: the data weight is tested only where it is not 0"
+        );
+        assert_eq!(est.weight.to_bits(), w.to_bits(), "robot {i}: w");
+        let mut kp = vec![0.0; m];
+        net.fill(p, &mut kp);
+        for j in 0..m {
+            assert_eq!(
+                small_rate[j].to_bits(),
+                (w * kp[j] * measurement).to_bits(),
+                "robot {i}: λ̇[{j}]"
+            );
+            for c in j..m {
+                let got = big_rate[packed_index(m, j, c)];
+                assert_eq!(
+                    got.to_bits(),
+                    (w * kp[j] * kp[c]).to_bits(),
+                    "robot {i}: Λ̇[{j}][{c}]"
+                );
+            }
+        }
+        // eq. 22–24.
+        let ah = nalgebra::DVector::from_column_slice(&a_hat);
+        let la = &big * &ah;
+        for j in 0..m {
+            let size_la: f64 = (0..m).map(|c| (big[(j, c)] * a_hat[c]).abs()).sum();
+            let fa = ws.f_times_a[j];
+            let pre = -fa - gamma * (la[j] - small[j]);
+            let tol = (m as f64 + 1.0) * eps * gamma * size_la
+                + 4.0 * eps * (fa.abs() + gamma * (la[j].abs() + small[j].abs()));
+            assert!(
+                pre.abs() > tol,
+                "robot {i}, j {j}: â̇_pre within rounding of 0"
+            );
+            let want = if a_hat[j] <= a_min && pre < 0.0 {
+                frozen += 1;
+                0.0
+            } else {
+                free += 1;
+                gain[j] * pre
+            };
+            let d = (a_rate[j] - want).abs();
+            assert!(
+                d <= gain[j] * tol,
+                "robot {i}: â̇[{j}] {} against eq. 22–24's {want} (tol {:e})",
+                a_rate[j],
+                gain[j] * tol
+            );
+        }
+    }
+    // Both branches of the projection were taken.
+    assert!(frozen > 0 && free > 0, "frozen {frozen}, free {free}");
+}
+
+/// A basis whose only Gaussian lies 100σ outside Q (no constant term): φ̂ underflows to
+/// exactly 0 on every cell, and the rates must report the zero estimated mass, not
+/// divide by it (no NaN reaches a state).
+#[test]
+fn robot_rates_reject_a_zero_estimated_mass() {
+    use ladybug_adaptation::{
+        AdaptiveContext, AdaptiveRobotInput, LearnerView, RobotWorkspace, robot_rates,
+    };
+    use ladybug_geometry::VoronoiPartition;
+    use ladybug_quadrature::QuadratureError;
+    let q = ConvexPolygon::unit_square();
+    let net = BasisNetwork::new(ConstantTerm::Omitted, &[(Point::new(-10.0, -10.0), 0.1)]).unwrap();
+    let robots = starts(4, 0x3a55);
+    let v = VoronoiPartition::new(&q, &robots).unwrap();
+    let gains = AdaptationGains::paper(1);
+    let rule = Rule::default();
+    let ctx = AdaptiveContext {
+        region: &q,
+        basis: &net,
+        gains: &gains,
+        k: 1.0,
+        rule: &rule,
+        dt: None,
+    };
+    let mut ws = RobotWorkspace::default();
+    for (i, &p) in robots.iter().enumerate() {
+        let input = AdaptiveRobotInput {
+            time: 0.0,
+            position: p,
+            exploration_gain: 0.0,
+            cell: v.cell(i),
+            learner: LearnerView {
+                a_hat: &[1.0],
+                big_lambda: &[0.0],
+                small_lambda: &[0.0],
+            },
+            measurement: 1.0,
+            neighbours: &[],
+        };
+        let mut out = vec![0.0; block_len(1)];
+        match robot_rates(&ctx, &input, &mut ws, &mut out) {
+            Err(QuadratureError::NonPositiveMass { mass }) => {
+                assert_eq!(mass.to_bits(), 0f64.to_bits(), "robot {i}")
+            }
+            other => panic!("robot {i}: {other:?}"),
+        }
+    }
+}
+
+/// `pe_robots(t)` counts `mineig Λ_i > t`, strictly (eq. 34's threshold: a robot exactly at
+/// it is not persistently excited), and `min_pe_eigenvalue` is the smallest.
+#[test]
+fn pe_count_is_strict_at_the_threshold() {
+    let m = ladybug_adaptation::AdaptiveMetrics {
+        lyapunov: 0.0,
+        cost: 0.0,
+        mean_true_error: 0.0,
+        mean_estimated_error: 0.0,
+        mean_parameter_error: 0.0,
+        pe_eigenvalues: vec![0.5, 1.0, 2.0, 1.0 + f64::EPSILON, 1e-3],
+    };
+    assert_eq!(m.pe_robots(1.0), 2);
+    assert_eq!(m.pe_robots(0.0), 5);
+    assert_eq!(m.pe_robots(2.0), 0);
+    assert_eq!(m.min_pe_eigenvalue().to_bits(), 1e-3f64.to_bits());
+}

@@ -114,3 +114,38 @@ impl AdaptationGains {
         self.consensus
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::DataWeight;
+    use nalgebra::Vector2;
+
+    /// `w(t)` of eq. 19–20 for each weighting, at closed-form values: `‖(3, 4)‖² = 25`; a
+    /// constant; 1 up to and including the end time, 0 after it.
+    #[test]
+    fn data_weights_are_their_formulas() {
+        let u = Vector2::new(3.0, -4.0);
+        assert_eq!(
+            DataWeight::SpeedSquared.weight(7.0, u).to_bits(),
+            25.0f64.to_bits()
+        );
+        assert_eq!(
+            DataWeight::SpeedSquared
+                .weight(0.0, Vector2::zeros())
+                .to_bits(),
+            0.0f64.to_bits()
+        );
+        assert_eq!(
+            DataWeight::Constant(2.5).weight(100.0, u).to_bits(),
+            2.5f64.to_bits()
+        );
+        let until = DataWeight::Until(1.5);
+        assert_eq!(until.weight(0.0, u).to_bits(), 1.0f64.to_bits());
+        assert_eq!(until.weight(1.5, u).to_bits(), 1.0f64.to_bits());
+        assert_eq!(until.weight(1.5 + 1e-12, u).to_bits(), 0.0f64.to_bits());
+        assert_eq!(
+            until.weight(9.0, Vector2::zeros()).to_bits(),
+            0.0f64.to_bits()
+        );
+    }
+}

@@ -169,3 +169,125 @@ pub(crate) fn learner_products<D: Dim>(
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::{Fixed, LearnerInputs, LearnerProducts, LearnerScratch, PAPER_M, learner_products};
+    use crate::robot::{packed_index, packed_len};
+    use ladybug_control::GainMatrix;
+
+    /// Deterministic numbers in [lo, hi) (a 64-bit LCG; no dependency for a unit test).
+    struct Lcg(u64);
+    impl Lcg {
+        fn next(&mut self, lo: f64, hi: f64) -> f64 {
+            self.0 = self
+                .0
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            lo + (hi - lo) * ((self.0 >> 11) as f64 / (1u64 << 53) as f64)
+        }
+    }
+
+    /// One robot's inputs with every part non-zero (Λ_i too, so that `Λ_i â_i` is tested).
+    fn inputs(m: usize, seed: u64) -> (Vec<f64>, f64, GainMatrix, Vec<f64>, Vec<f64>) {
+        let mut r = Lcg(seed);
+        let a = (0..2 * m).map(|_| r.next(-0.3, 0.3)).collect();
+        let a_hat = (0..m).map(|_| r.next(0.1, 50.0)).collect();
+        let lambda = (0..packed_len(m)).map(|_| r.next(-2.0, 2.0)).collect();
+        (
+            a,
+            1.0 / r.next(0.5, 20.0),
+            GainMatrix { k: 3.0, f: -7.5 },
+            a_hat,
+            lambda,
+        )
+    }
+
+    fn products(
+        m: usize,
+        (a, inv_mass, kg, a_hat, lambda): &(Vec<f64>, f64, GainMatrix, Vec<f64>, Vec<f64>),
+        scratch: &mut LearnerScratch,
+    ) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+        let (mut f, mut fa, mut la) = (vec![0.0; m * m], vec![0.0; m], vec![0.0; m]);
+        let input = LearnerInputs {
+            a,
+            inv_mass: *inv_mass,
+            kg: *kg,
+            a_hat,
+            packed_lambda: lambda,
+        };
+        let out = LearnerProducts {
+            f: &mut f,
+            fa: &mut fa,
+            la: &mut la,
+        };
+        if m == PAPER_M {
+            learner_products(Fixed::<PAPER_M>, &input, scratch, out);
+        } else {
+            learner_products(m, &input, scratch, out);
+        }
+        (f, fa, la)
+    }
+
+    /// Every route of `learner_products` (the 16 lanes at m = 5, the paper's fixed m = 10,
+    /// the general route at m = 17 and 26; a scratch reused from a larger m, so stale
+    /// entries would show) against (1) the plain loops the module documents, bit for bit,
+    /// and (2) the matrices of eq. 21–22 by nalgebra, `F = A K Aᵀ / M̂`, `F â`, `Λ â`,
+    /// within `8 ε Σ|terms|` per entry (a product of at most 4 factors and a sum of at most
+    /// m terms, in a different order).
+    #[test]
+    fn products_are_the_plain_loops_and_eq_21() {
+        let mut scratch = LearnerScratch::default();
+        for (m, seed) in [(26, 1u64), (5, 2), (PAPER_M, 3), (17, 4), (26, 5)] {
+            let x = inputs(m, seed);
+            let (f, fa, la) = products(m, &x, &mut scratch);
+            let (a, inv_mass, kg, a_hat, lambda) = &x;
+            let lam = |j: usize, c: usize| lambda[packed_index(m, j.min(c), j.max(c))];
+            // (1) The documented plain loops.
+            for j in 0..m {
+                let (a0, a1) = (a[2 * j] * inv_mass, a[2 * j + 1] * inv_mass);
+                let (bx, by) = (a0 * kg.k + a1 * kg.f, -a0 * kg.f + a1 * kg.k);
+                let (mut sfa, mut sla) = (0.0, 0.0);
+                for c in 0..m {
+                    let fjc = bx * a[2 * c] + by * a[2 * c + 1];
+                    assert_eq!(f[c * m + j].to_bits(), fjc.to_bits(), "m {m}: F[{j}][{c}]");
+                    sfa += fjc * a_hat[c];
+                    sla += lam(j, c) * a_hat[c];
+                }
+                assert_eq!(fa[j].to_bits(), sfa.to_bits(), "m {m}: (F â)[{j}]");
+                assert_eq!(la[j].to_bits(), sla.to_bits(), "m {m}: (Λ â)[{j}]");
+            }
+            // (2) eq. 21–22 as matrices.
+            let am = nalgebra::DMatrix::from_fn(m, 2, |j, c| a[2 * j + c]);
+            let k = nalgebra::Matrix2::new(kg.k, -kg.f, kg.f, kg.k);
+            let k = nalgebra::DMatrix::from_fn(2, 2, |r, c| k[(r, c)]);
+            let want_f = &am * &k * am.transpose() * *inv_mass;
+            let ah = nalgebra::DVector::from_column_slice(a_hat);
+            let want_fa = &want_f * &ah;
+            let want_la = nalgebra::DMatrix::from_fn(m, m, lam) * &ah;
+            let eps = 8.0 * f64::EPSILON;
+            for j in 0..m {
+                let mut size_fa = 0.0;
+                for c in 0..m {
+                    let size = (a[2 * j].abs() + a[2 * j + 1].abs())
+                        * (kg.k.abs() + kg.f.abs())
+                        * (a[2 * c].abs() + a[2 * c + 1].abs())
+                        * inv_mass;
+                    let d = (f[c * m + j] - want_f[(j, c)]).abs();
+                    assert!(d <= eps * size, "m {m}: F[{j}][{c}] off by {d:e}");
+                    size_fa += size * a_hat[c];
+                }
+                let size_la: f64 = (0..m).map(|c| (lam(j, c) * a_hat[c]).abs()).sum();
+                let (dfa, dla) = ((fa[j] - want_fa[j]).abs(), (la[j] - want_la[j]).abs());
+                assert!(
+                    dfa <= m as f64 * eps * size_fa,
+                    "m {m}: (F â)[{j}] off by {dfa:e}"
+                );
+                assert!(
+                    dla <= m as f64 * eps * size_la,
+                    "m {m}: (Λ â)[{j}] off by {dla:e}"
+                );
+            }
+        }
+    }
+}

@@ -360,3 +360,28 @@ fn robot_terms_at<S: Simd>(
         weight,
     })
 }
+
+#[cfg(test)]
+mod layout_tests {
+    use super::{block_len, packed_index, packed_len};
+
+    /// The packed layout of Λ_i: `packed_len(m)` counts the upper triangle's entries
+    /// (j ≤ c, counted here one by one), `packed_index` numbers them row by row as
+    /// 0, 1, …, packed_len(m) − 1 (a bijection), and a robot's state block is
+    /// `[p (2) | â (m) | Λ (packed) | λ (m)]`: 77 numbers for the paper's m = 10.
+    #[test]
+    fn packed_layout_counts_and_numbers_the_upper_triangle() {
+        for m in [1, 2, 5, 10, 17] {
+            let mut next = 0;
+            for j in 0..m {
+                for c in j..m {
+                    assert_eq!(packed_index(m, j, c), next, "m {m}, ({j}, {c})");
+                    next += 1;
+                }
+            }
+            assert_eq!(packed_len(m), next, "m {m}");
+            assert_eq!(block_len(m), 2 + m + next + m, "m {m}");
+        }
+        assert_eq!(block_len(10), 77);
+    }
+}
