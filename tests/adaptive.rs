@@ -715,18 +715,19 @@ impl Lcg {
     }
 }
 
-/// One robot's rates (`robot_rates`) with non-zero data integrals, against eq. 19–24
-/// written out: `Λ̇ = w K_i K_iᵀ`, `λ̇ = w K_i φ_i` with `w = ‖u_i‖²` (eq. 19–20, the
-/// paper's weighting), and `â̇ = Γ (â̇_pre − I_proj â̇_pre)`, `â̇_pre = −F â − γ (Λ â − λ)`
-/// (eq. 22–24; F â as the library computes it, which `tests/kernels.rs` checks against
-/// plain eq. 21), Λ â by nalgebra from a random positive definite Λ (`B Bᵀ`) and λ of
-/// both signs. Some estimates sit at `a_min` so that the projection (eq. 24) acts.
-/// Tolerance: the library sums Λ â over c in another order, `(m + 1) ε Σ_c |Λ_jc â_c|`,
-/// and the few operations of eq. 22 add `4 ε` of each term's size.
+/// One robot's rates (`robot_rates`) with non-zero data integrals and two neighbours,
+/// against eq. 19–24 written out: `Λ̇ = w K_i K_iᵀ`, `λ̇ = w K_i φ_i` with `w = ‖u_i‖²`
+/// (eq. 19–20, the paper's weighting), and `â̇ = Γ (â̇_pre − I_proj â̇_pre)`, `â̇_pre =
+/// −F â − γ (Λ â − λ) − ζ Σ_j l_ij (â_i − â_j)` (eq. 22–24 with the consensus term; F â as
+/// the library computes it, which `tests/kernels.rs` checks against plain eq. 21), Λ â by
+/// nalgebra from a random positive definite Λ (`B Bᵀ`), λ of both signs. Some estimates
+/// sit at `a_min` so that the projection (eq. 24) acts. Tolerance: the library sums Λ â
+/// over c in another order, `(m + 1) ε Σ_c |Λ_jc â_c|`, and the few operations of eq. 22
+/// add `4 ε` of each term's size.
 #[test]
 fn robot_rates_are_eq_19_to_24_with_data_integrals() {
     use ladybug_adaptation::{
-        AdaptiveContext, AdaptiveRobotInput, LearnerView, RobotWorkspace, robot_rates,
+        AdaptiveContext, AdaptiveRobotInput, LearnerView, Neighbour, RobotWorkspace, robot_rates,
     };
     use ladybug_geometry::VoronoiPartition;
     let q = ConvexPolygon::unit_square();
@@ -736,9 +737,9 @@ fn robot_rates_are_eq_19_to_24_with_data_integrals() {
     let v = VoronoiPartition::new(&q, &robots).unwrap();
     let mut r = Lcg(0x1e55);
     let gain: Vec<f64> = (0..m).map(|_| r.next(0.5, 2.0)).collect();
-    let (gamma, a_min) = (3.0, 0.1);
+    let (gamma, a_min, zeta) = (3.0, 0.1, 0.7);
     let gains =
-        AdaptationGains::new(gamma, gain.clone(), a_min, DataWeight::SpeedSquared, 0.0).unwrap();
+        AdaptationGains::new(gamma, gain.clone(), a_min, DataWeight::SpeedSquared, zeta).unwrap();
     let rule = Rule::default();
     let ctx = AdaptiveContext {
         region: &q,
@@ -771,6 +772,17 @@ fn robot_rates_are_eq_19_to_24_with_data_integrals() {
         }
         let small: Vec<f64> = (0..m).map(|_| r.next(-5.0, 5.0)).collect();
         let measurement = r.next(0.5, 4.0);
+        let others: Vec<Vec<f64>> = (0..2)
+            .map(|_| (0..m).map(|_| r.next(0.1, 30.0)).collect())
+            .collect();
+        let edges = [r.next(0.05, 0.3), r.next(0.05, 0.3)];
+        let neighbours: Vec<Neighbour<'_>> = (0..2)
+            .map(|k| Neighbour {
+                index: (i + k + 1) % robots.len(),
+                a_hat: &others[k],
+                shared_edge: edges[k],
+            })
+            .collect();
         let input = AdaptiveRobotInput {
             time: 0.0,
             position: p,
@@ -782,7 +794,7 @@ fn robot_rates_are_eq_19_to_24_with_data_integrals() {
                 small_lambda: &small,
             },
             measurement,
-            neighbours: &[],
+            neighbours: &neighbours,
         };
         let mut out = vec![0.0; block_len(m)];
         let est = robot_rates(&ctx, &input, &mut ws, &mut out).unwrap();
@@ -819,9 +831,13 @@ fn robot_rates_are_eq_19_to_24_with_data_integrals() {
         for j in 0..m {
             let size_la: f64 = (0..m).map(|c| (big[(j, c)] * a_hat[c]).abs()).sum();
             let fa = ws.f_times_a[j];
-            let pre = -fa - gamma * (la[j] - small[j]);
+            let c: f64 = (0..2).map(|k| edges[k] * (a_hat[j] - others[k][j])).sum();
+            let size_c: f64 = (0..2)
+                .map(|k| edges[k] * (a_hat[j].abs() + others[k][j].abs()))
+                .sum();
+            let pre = -fa - gamma * (la[j] - small[j]) - zeta * c;
             let tol = (m as f64 + 1.0) * eps * gamma * size_la
-                + 4.0 * eps * (fa.abs() + gamma * (la[j].abs() + small[j].abs()));
+                + 4.0 * eps * (fa.abs() + gamma * (la[j].abs() + small[j].abs()) + zeta * size_c);
             assert!(
                 pre.abs() > tol,
                 "robot {i}, j {j}: â̇_pre within rounding of 0"
