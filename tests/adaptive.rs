@@ -3,13 +3,14 @@
 //! consensus, and parameter convergence under persistent excitation (Corollary 1).
 
 use ladybug_adaptation::{
-    AdaptationGains, AdaptiveBuilder, AdaptiveIntegrator, AdaptiveSimulation, DataWeight,
-    block_len, packed_index, packed_len,
+    AdaptationGains, AdaptiveBuilder, AdaptiveIntegrator, AdaptiveRobotInput, AdaptiveSimulation,
+    DataWeight, LearnerView, Neighbour, RobotWorkspace, block_len, packed_index, packed_len,
+    robot_rates,
 };
 use ladybug_control::{
     BasisDensity, BasisNetwork, ConstantTerm, ControlError, Integrator, StepBound,
 };
-use ladybug_geometry::{ConvexPolygon, Point};
+use ladybug_geometry::{ConvexPolygon, Point, VoronoiPartition};
 use ladybug_quadrature::Rule;
 use ladybug_testkit::strategies::{config, seeded_points};
 use nalgebra::{DMatrix, SymmetricEigen};
@@ -702,16 +703,21 @@ fn steps_project_robots_outside_q_back_and_count_them() {
     }
 }
 
-/// Deterministic numbers in [lo, hi) for the rate tests below (a 64-bit LCG).
-struct Lcg(u64);
-
-impl Lcg {
-    fn next(&mut self, lo: f64, hi: f64) -> f64 {
-        self.0 = self
-            .0
-            .wrapping_mul(6_364_136_223_846_793_005)
-            .wrapping_add(1_442_695_040_888_963_407);
-        lo + (hi - lo) * ((self.0 >> 11) as f64 / (1u64 << 53) as f64)
+/// The shared parts of one robot's update for the rate tests below: k = 1, the
+/// continuous boundary rule (no step).
+fn context<'a>(
+    q: &'a ConvexPolygon,
+    net: &'a BasisNetwork,
+    gains: &'a AdaptationGains,
+    rule: &'a Rule,
+) -> ladybug_adaptation::AdaptiveContext<'a> {
+    ladybug_adaptation::AdaptiveContext {
+        region: q,
+        basis: net,
+        gains,
+        k: 1.0,
+        rule,
+        dt: None,
     }
 }
 
@@ -726,29 +732,18 @@ impl Lcg {
 /// add `4 ε` of each term's size.
 #[test]
 fn robot_rates_are_eq_19_to_24_with_data_integrals() {
-    use ladybug_adaptation::{
-        AdaptiveContext, AdaptiveRobotInput, LearnerView, Neighbour, RobotWorkspace, robot_rates,
-    };
-    use ladybug_geometry::VoronoiPartition;
     let q = ConvexPolygon::unit_square();
     let net = BasisNetwork::paper();
     let m = net.len();
     let robots = starts(12, 0x5a7e);
     let v = VoronoiPartition::new(&q, &robots).unwrap();
-    let mut r = Lcg(0x1e55);
-    let gain: Vec<f64> = (0..m).map(|_| r.next(0.5, 2.0)).collect();
+    let mut r = ladybug_testkit::strategies::Xorshift::new(0x1e55);
+    let gain: Vec<f64> = (0..m).map(|_| r.range(0.5, 2.0)).collect();
     let (gamma, a_min, zeta) = (3.0, 0.1, 0.7);
     let gains =
         AdaptationGains::new(gamma, gain.clone(), a_min, DataWeight::SpeedSquared, zeta).unwrap();
     let rule = Rule::default();
-    let ctx = AdaptiveContext {
-        region: &q,
-        basis: &net,
-        gains: &gains,
-        k: 1.0,
-        rule: &rule,
-        dt: None,
-    };
+    let ctx = context(&q, &net, &gains, &rule);
     let eps = f64::EPSILON;
     let (mut frozen, mut free) = (0, 0);
     let mut ws = RobotWorkspace::default();
@@ -758,11 +753,11 @@ fn robot_rates_are_eq_19_to_24_with_data_integrals() {
                 if (i + j) % 4 == 0 {
                     a_min
                 } else {
-                    r.next(1.0, 20.0)
+                    r.range(1.0, 20.0)
                 }
             })
             .collect();
-        let b = DMatrix::from_fn(m, m, |_, _| r.next(-1.0, 1.0));
+        let b = DMatrix::from_fn(m, m, |_, _| r.range(-1.0, 1.0));
         let big = &b * b.transpose();
         let mut packed = vec![0.0; packed_len(m)];
         for j in 0..m {
@@ -770,12 +765,12 @@ fn robot_rates_are_eq_19_to_24_with_data_integrals() {
                 packed[packed_index(m, j, c)] = big[(j, c)];
             }
         }
-        let small: Vec<f64> = (0..m).map(|_| r.next(-5.0, 5.0)).collect();
-        let measurement = r.next(0.5, 4.0);
+        let small: Vec<f64> = (0..m).map(|_| r.range(-5.0, 5.0)).collect();
+        let measurement = r.range(0.5, 4.0);
         let others: Vec<Vec<f64>> = (0..2)
-            .map(|_| (0..m).map(|_| r.next(0.1, 30.0)).collect())
+            .map(|_| (0..m).map(|_| r.range(0.1, 30.0)).collect())
             .collect();
-        let edges = [r.next(0.05, 0.3), r.next(0.05, 0.3)];
+        let edges = [r.range(0.05, 0.3), r.range(0.05, 0.3)];
         let neighbours: Vec<Neighbour<'_>> = (0..2)
             .map(|k| Neighbour {
                 index: (i + k + 1) % robots.len(),
@@ -867,10 +862,6 @@ fn robot_rates_are_eq_19_to_24_with_data_integrals() {
 /// divide by it (no NaN reaches a state).
 #[test]
 fn robot_rates_reject_a_zero_estimated_mass() {
-    use ladybug_adaptation::{
-        AdaptiveContext, AdaptiveRobotInput, LearnerView, RobotWorkspace, robot_rates,
-    };
-    use ladybug_geometry::VoronoiPartition;
     use ladybug_quadrature::QuadratureError;
     let q = ConvexPolygon::unit_square();
     let net = BasisNetwork::new(ConstantTerm::Omitted, &[(Point::new(-10.0, -10.0), 0.1)]).unwrap();
@@ -878,14 +869,7 @@ fn robot_rates_reject_a_zero_estimated_mass() {
     let v = VoronoiPartition::new(&q, &robots).unwrap();
     let gains = AdaptationGains::paper(1);
     let rule = Rule::default();
-    let ctx = AdaptiveContext {
-        region: &q,
-        basis: &net,
-        gains: &gains,
-        k: 1.0,
-        rule: &rule,
-        dt: None,
-    };
+    let ctx = context(&q, &net, &gains, &rule);
     let mut ws = RobotWorkspace::default();
     for (i, &p) in robots.iter().enumerate() {
         let input = AdaptiveRobotInput {

@@ -37,23 +37,8 @@ const LIBM_ULP: f64 = 1.0;
 // Plain references.
 // ---------------------------------------------------------------------------------------
 
-/// A tiny deterministic generator (xorshift64), uniform in [0, 1).
-struct Rng(u64);
-
-impl Rng {
-    fn new(seed: u64) -> Self {
-        Self(seed | 1)
-    }
-    fn next(&mut self) -> f64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        (self.0 >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.next()
-    }
-}
+/// The tests' deterministic generator (xorshift64, uniform in [0, 1)).
+type Rng = ladybug_testkit::strategies::Xorshift;
 
 /// One Gaussian term by the textbook formula with libm's exp, and the magnitude of its
 /// exponent `‖q − μ‖² / (2σ²)` (which the tolerances need).

@@ -175,28 +175,17 @@ mod tests {
     use super::{Fixed, LearnerInputs, LearnerProducts, LearnerScratch, PAPER_M, learner_products};
     use crate::robot::{packed_index, packed_len};
     use ladybug_control::GainMatrix;
-
-    /// Deterministic numbers in [lo, hi) (a 64-bit LCG; no dependency for a unit test).
-    struct Lcg(u64);
-    impl Lcg {
-        fn next(&mut self, lo: f64, hi: f64) -> f64 {
-            self.0 = self
-                .0
-                .wrapping_mul(6_364_136_223_846_793_005)
-                .wrapping_add(1_442_695_040_888_963_407);
-            lo + (hi - lo) * ((self.0 >> 11) as f64 / (1u64 << 53) as f64)
-        }
-    }
+    use ladybug_testkit::strategies::Xorshift;
 
     /// One robot's inputs with every part non-zero (Λ_i too, so that `Λ_i â_i` is tested).
     fn inputs(m: usize, seed: u64) -> (Vec<f64>, f64, GainMatrix, Vec<f64>, Vec<f64>) {
-        let mut r = Lcg(seed);
-        let a = (0..2 * m).map(|_| r.next(-0.3, 0.3)).collect();
-        let a_hat = (0..m).map(|_| r.next(0.1, 50.0)).collect();
-        let lambda = (0..packed_len(m)).map(|_| r.next(-2.0, 2.0)).collect();
+        let mut r = Xorshift::new(seed);
+        let a = (0..2 * m).map(|_| r.range(-0.3, 0.3)).collect();
+        let a_hat = (0..m).map(|_| r.range(0.1, 50.0)).collect();
+        let lambda = (0..packed_len(m)).map(|_| r.range(-2.0, 2.0)).collect();
         (
             a,
-            1.0 / r.next(0.5, 20.0),
+            1.0 / r.range(0.5, 20.0),
             GainMatrix { k: 3.0, f: -7.5 },
             a_hat,
             lambda,

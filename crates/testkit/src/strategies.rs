@@ -64,18 +64,40 @@ pub fn convex_polygon() -> impl Strategy<Value = ConvexPolygon> {
     convex_polygon_at(1.0, 0.0)
 }
 
+/// A tiny deterministic generator for tests outside proptest: xorshift64 (13, 7, 17)
+/// from the state `seed | 1`, uniform in [0, 1) by its top 53 bits.
+#[derive(Debug, Clone)]
+pub struct Xorshift(u64);
+
+impl Xorshift {
+    /// The generator seeded with `seed` (state `seed | 1`: never the fixed point 0).
+    pub fn new(seed: u64) -> Self {
+        Self(seed | 1)
+    }
+
+    /// The next number, uniform in [0, 1).
+    pub fn unit(&mut self) -> f64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    /// The next number, uniform in [lo, hi).
+    pub fn range(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.unit()
+    }
+}
+
 /// `n` points in `q` from a fixed seed, for tests that need a deterministic
-/// configuration outside proptest: xorshift64 (state `seed | 1`) drives [`point_in`].
+/// configuration outside proptest: [`Xorshift`] drives [`point_in`].
 pub fn seeded_points(q: &ConvexPolygon, n: usize, seed: u64) -> Vec<Point> {
-    let mut s = seed | 1;
-    let mut next = || {
-        s ^= s << 13;
-        s ^= s >> 7;
-        s ^= s << 17;
-        (s >> 11) as f64 / (1u64 << 53) as f64
-    };
+    let mut r = Xorshift::new(seed);
     (0..n)
-        .map(|_| point_in(q, next(), next(), next()))
+        .map(|_| {
+            let (u, v, t) = (r.unit(), r.unit(), r.unit());
+            point_in(q, u, v, t)
+        })
         .collect()
 }
 
