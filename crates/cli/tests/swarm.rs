@@ -382,8 +382,26 @@ fn a_death_in_lockstep_is_noticed_and_recovered() {
         .expect("a round with 7 robots");
     assert!(alive[first..].iter().all(|&n| n == 7.0));
     let (h, area) = (&m["cost"], &m["own_cells_area"]);
-    // Before the death the 8 cells tile Q too.
-    assert!(area[..first].iter().all(|a| (a - 1.0).abs() < 1e-9));
+    // Before the round of the kill the 8 cells tile Q too. From that round to the round
+    // before the survivors' first without the dead robot, the dead robot still reported
+    // its cell, but a survivor may have dropped its last state while it was still in
+    // flight (Zenoh orders the liveliness token's deletion against no publication: seen
+    // under load in 2 runs of 30, sums of 1.03 and 1.05; docs/distributed.md) and computed a larger cell than
+    // the others: the cells may overlap, but a cell from a subset of the states contains
+    // the true one, so they never leave a gap. (At `first` the dead robot no longer
+    // reports, and survivors that still used its last state leave its cell uncovered: a
+    // gap there is expected, and that round is checked by neither assertion.)
+    let killed = usize::try_from(ev["round"].as_u64().expect("the kill's round")).unwrap();
+    assert!(
+        killed <= first,
+        "killed at round {killed}, first without it {first}"
+    );
+    assert!(area[..killed].iter().all(|a| (a - 1.0).abs() < 1e-9));
+    assert!(
+        area[killed..first].iter().all(|&a| a >= 1.0 - 1e-9),
+        "a gap while the dead robot still reported: {:?}",
+        &area[killed..first]
+    );
     for k in first + 1..h.len() {
         // One Euler step of dt = 0.01 lowers H by about dt Σ M k |e|^2 (eq. 9); the
         // relative 1e-12 allows for the rounding of H's quadrature (1e-16 per cell term).
