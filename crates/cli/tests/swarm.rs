@@ -380,7 +380,11 @@ fn a_death_in_lockstep_is_noticed_and_recovered() {
         .iter()
         .position(|&n| n == 7.0)
         .expect("a round with 7 robots");
-    assert!(alive[first..].iter().all(|&n| n == 7.0));
+    assert!(
+        alive[first..].iter().all(|&n| n == 7.0),
+        "robots alive from round {first}: {:?}",
+        &alive[first..]
+    );
     let (h, area) = (&m["cost"], &m["own_cells_area"]);
     // Before the round of the kill the 8 cells tile Q too. From that round to the round
     // before the survivors' first without the dead robot, the dead robot still reported
@@ -396,7 +400,11 @@ fn a_death_in_lockstep_is_noticed_and_recovered() {
         killed <= first,
         "killed at round {killed}, first without it {first}"
     );
-    assert!(area[..killed].iter().all(|a| (a - 1.0).abs() < 1e-9));
+    assert!(
+        area[..killed].iter().all(|a| (a - 1.0).abs() < 1e-9),
+        "before the kill round {killed}: {:?}",
+        &area[..killed]
+    );
     assert!(
         area[killed..first].iter().all(|&a| a >= 1.0 - 1e-9),
         "a gap while the dead robot still reported: {:?}",
