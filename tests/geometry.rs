@@ -6,9 +6,9 @@ use ladybug_geometry::{
     VoronoiPartition, voronoi_cell, voronoi_cell_with,
 };
 use ladybug_testkit::strategies::{
-    Layout, almost_cocircular, almost_collinear, boundary_lattice, config, convex_polygon,
-    exactly_cocircular, exactly_collinear, lattice, region_and_generators,
-    region_and_generators_at,
+    Layout, Xorshift, almost_cocircular, almost_collinear, boundary_lattice, config,
+    convex_polygon, exactly_cocircular, exactly_collinear, lattice, region_and_generators,
+    region_and_generators_at, shuffle_with,
 };
 use ladybug_testkit::voronoi_oracle::{
     brute_force_cell, brute_force_partition, check_partition, same_polygon,
@@ -89,11 +89,7 @@ proptest! {
         let v = check(&q, &g)?;
         // A seeded Fisher–Yates permutation.
         let mut perm: Vec<usize> = (0..g.len()).collect();
-        let mut s = seed | 1;
-        for k in (1..perm.len()).rev() {
-            s ^= s << 13; s ^= s >> 7; s ^= s << 17;
-            perm.swap(k, (s % (k as u64 + 1)) as usize);
-        }
+        shuffle_with(&mut perm, seed);
         let gp: Vec<Point> = perm.iter().map(|&k| g[k]).collect();
         let vp = VoronoiPartition::new(&q, &gp).map_err(|e| TestCaseError::fail(e.to_string()))?;
         for (new, &old) in perm.iter().enumerate() {
@@ -457,13 +453,8 @@ fn boundary_queries() {
 
 /// Uniform numbers in [0, 1) from xorshift64 with state `seed | 1`.
 fn xorshift(seed: u64) -> impl FnMut() -> f64 {
-    let mut s = seed | 1;
-    move || {
-        s ^= s << 13;
-        s ^= s >> 7;
-        s ^= s << 17;
-        (s >> 11) as f64 / (1u64 << 53) as f64
-    }
+    let mut r = Xorshift::new(seed);
+    move || r.unit()
 }
 
 /// `n` points uniform in `q` from a fixed seed (xorshift; no proptest shrinking needed).

@@ -642,13 +642,9 @@ mod auto_rule {
     /// estimates compared: those under 1e-12 are skipped.)
     #[test]
     fn the_a_priori_bound_holds() {
-        let mut s = 0x5eed_u64;
-        let mut next = || {
-            s ^= s << 13;
-            s ^= s >> 7;
-            s ^= s << 17;
-            (s >> 11) as f64 / (1u64 << 53) as f64
-        };
+        // (0x5eed is odd: `Xorshift`'s state `seed | 1` is the seed itself.)
+        let mut r = ladybug_testkit::strategies::Xorshift::new(0x5eed);
+        let mut next = || r.unit();
         let (mut compared, mut worst) = (0, 0.0f64);
         for case in 0..400 {
             let sigma = 0.05 + next();

@@ -390,9 +390,9 @@ fn a_death_in_lockstep_is_noticed_and_recovered() {
     // before the survivors' first without the dead robot, the dead robot still reported
     // its cell, but a survivor may have dropped its last state while it was still in
     // flight (Zenoh orders the liveliness token's deletion against no publication: seen
-    // under load in 2 runs of 30, sums of 1.03 and 1.05; docs/distributed.md) and computed a larger cell than
-    // the others: the cells may overlap, but a cell from a subset of the states contains
-    // the true one, so they never leave a gap. (At `first` the dead robot no longer
+    // under load in 2 runs of 30, sums of 1.03 and 1.05; docs/distributed.md) and
+    // computed a larger cell than the others: the cells may overlap, but a cell from a
+    // subset of the states contains the true one, so they never leave a gap. (At `first` the dead robot no longer
     // reports, and survivors that still used its last state leave its cell uncovered: a
     // gap there is expected, and that round is checked by neither assertion.)
     let killed = usize::try_from(ev["round"].as_u64().expect("the kill's round")).unwrap();

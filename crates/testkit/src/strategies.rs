@@ -75,12 +75,17 @@ impl Xorshift {
         Self(seed | 1)
     }
 
-    /// The next number, uniform in [0, 1).
-    pub fn unit(&mut self) -> f64 {
+    /// The next state of the generator (64 bits).
+    pub fn next_u64(&mut self) -> u64 {
         self.0 ^= self.0 << 13;
         self.0 ^= self.0 >> 7;
         self.0 ^= self.0 << 17;
-        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+        self.0
+    }
+
+    /// The next number, uniform in [0, 1).
+    pub fn unit(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
     }
 
     /// The next number, uniform in [lo, hi).
@@ -227,14 +232,11 @@ pub fn exactly_collinear(max_n: usize) -> impl Strategy<Value = Vec<Point>> {
         })
 }
 
-/// A seeded Fisher–Yates shuffle (xorshift64).
+/// A seeded Fisher–Yates shuffle ([`Xorshift`]).
 pub fn shuffle_with<T>(items: &mut [T], seed: u64) {
-    let mut s = seed | 1;
+    let mut r = Xorshift::new(seed);
     for k in (1..items.len()).rev() {
-        s ^= s << 13;
-        s ^= s >> 7;
-        s ^= s << 17;
-        items.swap(k, (s % (k as u64 + 1)) as usize);
+        items.swap(k, (r.next_u64() % (k as u64 + 1)) as usize);
     }
 }
 
@@ -376,13 +378,8 @@ impl Layout {
     /// [`Layout::CircleAndCentre`]: n + 1), from `seed` where the layout is random.
     pub fn points(self, n: usize, seed: u64) -> Vec<Point> {
         let even = |k: usize| (k as f64 + 0.5) / n as f64;
-        let mut s = seed | 1;
-        let mut next = move || {
-            s ^= s << 13;
-            s ^= s >> 7;
-            s ^= s << 17;
-            (s >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut r = Xorshift::new(seed);
+        let mut next = move || r.unit();
         let circle = |k: usize| {
             let a = TAU * k as f64 / n as f64;
             Point::new(0.5 + 0.4 * a.cos(), 0.5 + 0.4 * a.sin())
