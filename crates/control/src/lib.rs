@@ -73,6 +73,7 @@ mod exp;
 mod integrator;
 mod law;
 mod network;
+mod pool;
 
 pub use builder::{DEFAULT_DT, NonAdaptiveBuilder};
 pub use coverage::{CellCoverage, cell_coverage, coverage_cost, network_coverage};
@@ -93,3 +94,4 @@ pub use network::{
     CoverageContext, CoverageNetwork, NonAdaptiveSimulation, RobotInput, RobotUpdate, Snapshot,
     positions_in_region, robot_control,
 };
+pub use pool::on_thread_pool;

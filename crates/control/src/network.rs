@@ -387,13 +387,16 @@ impl<S: SensoryFunction> NonAdaptiveSimulation<S> {
     /// # Errors
     /// As [`CoverageNetwork::evaluate`]; the state is unchanged on error.
     pub fn step(&mut self) -> Result<(), ControlError> {
-        // Step a copy (allocation-free: the scratch buffer is reused), keep it on success.
-        self.scratch.copy_from_slice(&self.state);
-        self.stepper
-            .step(&mut self.network, self.time, self.dt, &mut self.scratch)?;
-        std::mem::swap(&mut self.state, &mut self.scratch);
-        self.time += self.dt;
-        Ok(())
+        // On the pool, entered once for the whole step ([`crate::on_thread_pool`]).
+        crate::on_thread_pool(|| {
+            // Step a copy (allocation-free: the scratch buffer is reused), keep it on success.
+            self.scratch.copy_from_slice(&self.state);
+            self.stepper
+                .step(&mut self.network, self.time, self.dt, &mut self.scratch)?;
+            std::mem::swap(&mut self.state, &mut self.scratch);
+            self.time += self.dt;
+            Ok(())
+        })
     }
 
     /// The flat state `[x_0, y_0, x_1, y_1, ...]` (no allocation, unlike `positions`).

@@ -136,6 +136,12 @@ impl<S: SensoryFunction> AdaptiveSimulation<S> {
     /// [`ControlError::AdaptationStiff`] for an explicit step over the stiffness bound;
     /// the state is unchanged on error.
     pub fn step(&mut self) -> Result<(), ControlError> {
+        // On the pool, entered once for the whole step ([`ladybug_control::on_thread_pool`]).
+        ladybug_control::on_thread_pool(|| self.step_on_this_thread())
+    }
+
+    /// [`AdaptiveSimulation::step`] on the calling thread.
+    fn step_on_this_thread(&mut self) -> Result<(), ControlError> {
         match self.method {
             AdaptiveIntegrator::Explicit(_) => {
                 if self.step_bound == StepBound::Checked {
