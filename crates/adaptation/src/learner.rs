@@ -108,7 +108,7 @@ pub(crate) fn learner_products<D: Dim>(
             bx[j] = a0 * kg.k + a1 * kg.f;
             by[j] = -a0 * kg.f + a1 * kg.k;
         }
-        let (mut sfa, mut sla) = ([0.0; LANES], [0.0; LANES]);
+        let mut sfa = [0.0; LANES];
         for c in 0..m {
             let (ac0, ac1, ah) = (a[2 * c], a[2 * c + 1], a_hat[c]);
             let mut col = [0.0; LANES];
@@ -117,20 +117,31 @@ pub(crate) fn learner_products<D: Dim>(
                 sfa[j] += col[j] * ah;
             }
             f[c * m..(c + 1) * m].copy_from_slice(&col[..m]);
-            // Column c of the symmetric Λ: packed rows j < c at offset c − j, then row c.
-            let mut lc = [0.0; LANES];
-            let mut off = 0;
-            for (j, l) in lc.iter_mut().enumerate().take(c) {
-                *l = packed_lambda[off + c - j];
-                off += m - j;
-            }
-            lc[c..m].copy_from_slice(&packed_lambda[off..off + m - c]);
-            for j in 0..LANES {
-                sla[j] += lc[j] * ah;
-            }
         }
         fa.copy_from_slice(&sfa[..m]);
-        la.copy_from_slice(&sla[..m]);
+        // Λ â row by row, each sum over c ascending from 0 (as in the general route):
+        // row j of the symmetric Λ is packed row c's entry j − c for c < j, then packed
+        // row j from its diagonal. Scalar sums straight from the packed rows: gathering
+        // the columns into lanes first stalled on every column (the lanes' vector load
+        // waited for the scalar stores that built them: 6% of `adaptive_loop`, `perf
+        // annotate`).
+        let mut starts = [0usize; LANES];
+        let mut off = 0;
+        for (j, s) in starts.iter_mut().enumerate().take(m) {
+            *s = off;
+            off += m - j;
+        }
+        for (j, l) in la.iter_mut().enumerate() {
+            let mut s = 0.0;
+            for (c, &ah) in a_hat.iter().enumerate().take(j) {
+                s += packed_lambda[starts[c] + j - c] * ah;
+            }
+            let row = &packed_lambda[starts[j]..starts[j] + m - j];
+            for (&v, &ah) in row.iter().zip(&a_hat[j..]) {
+                s += v * ah;
+            }
+            *l = s;
+        }
         return;
     }
     scratch.b.resize(2 * m, 0.0);
