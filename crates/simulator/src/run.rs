@@ -134,8 +134,9 @@ pub fn tracked_subset(n: usize, max: usize, seed: u64) -> Vec<usize> {
     all
 }
 
-/// A callback that sees every record with every robot's position.
-pub type RecordObserver<'a> = &'a mut dyn FnMut(&Record, &[Point]);
+/// A callback that sees every record with every robot's position (called on a worker
+/// thread of rayon's pool, where the run goes: [`run_with`]).
+pub type RecordObserver<'a> = &'a mut (dyn FnMut(&Record, &[Point]) + Send);
 
 /// How to run: which positions to keep, whom to tell about progress and records.
 pub struct RunOptions<'a> {
@@ -304,7 +305,14 @@ pub(crate) fn start(p: &Prepared) -> Result<Box<dyn Runner>, ladybug_control::Co
 /// # Errors
 /// [`SimError::Step`] when a step fails (with its time), [`SimError::NonFinite`] if a
 /// metric came out NaN or infinite (never written to an output).
-pub fn run_with(p: &Prepared, mut options: RunOptions<'_>) -> Result<RunOutput, SimError> {
+pub fn run_with(p: &Prepared, options: RunOptions<'_>) -> Result<RunOutput, SimError> {
+    // The whole run on the pool, entered once ([`ladybug_control::on_thread_pool`]): each
+    // step and record then starts its parallel loops from inside it.
+    ladybug_control::on_thread_pool(|| run_here(p, options))
+}
+
+/// [`run_with`] on the calling thread.
+fn run_here(p: &Prepared, mut options: RunOptions<'_>) -> Result<RunOutput, SimError> {
     let it = &p.scenario.integrator;
     let steps = (it.duration / it.dt).round() as usize;
     let mut explored = Explored::new(&p.region, &p.positions);
