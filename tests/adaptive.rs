@@ -912,3 +912,161 @@ fn pe_count_is_strict_at_the_threshold() {
     assert_eq!(m.pe_robots(2.0), 0);
     assert_eq!(m.min_pe_eigenvalue().to_bits(), 1e-3f64.to_bits());
 }
+
+/// A state of `s` (after 40 steps, so that Λ_i and λ_i are not zero) with every estimate
+/// set well above `a_min` and spread over the robots (so that no projection acts and the
+/// consensus sums are not zero): `â_i(j) = 1 + 0.5 j + 0.37 (i mod 5)`.
+fn spread_estimates(s: &mut AdaptiveSimulation<BasisDensity>, m: usize) {
+    for _ in 0..40 {
+        s.step().unwrap();
+    }
+    let b = block_len(m);
+    let mut x = s.state().to_vec();
+    for (i, blk) in x.chunks_exact_mut(b).enumerate() {
+        for (j, v) in blk[2..2 + m].iter_mut().enumerate() {
+            *v = 1.0 + 0.5 * j as f64 + 0.37 * (i % 5) as f64;
+        }
+    }
+    s.set_state(&x).unwrap();
+}
+
+/// The semi-implicit step solves, robot by robot, its defining system
+/// `(Γ⁻¹ + dt γ Λ⁺) â⁺ = Γ⁻¹ â + dt (−F â + γ λ⁺ − ζ Σ_j l_ij (â − â_j))` with
+/// `Λ⁺ = Λ + dt Λ̇`, `λ⁺ = λ + dt λ̇`, and moves `p⁺ = p + dt ṗ`. The rates of the same
+/// state (`evaluate`, no projection acting) give the right-hand side without F and the
+/// consensus sum: `−F â − ζ Σ = Γ⁻¹ â̇ + γ (Λ â − λ)`. Solved here by nalgebra's LU on
+/// the dense matrices: 11 robots (the solves go eight side by side: one full group and
+/// one of three), ζ = 0.7, Γ not a multiple of I, for m = 5 (the general size) and the
+/// paper's m = 10 (its fixed size). The matrix is `Γ⁻¹` plus a small term (condition
+/// below 10), so the two solves agree to a few hundred roundings: 1e-12 relative.
+#[test]
+fn semi_implicit_step_solves_its_system_robot_by_robot() {
+    for m in [5usize, 10] {
+        let gain: Vec<f64> = (0..m).map(|j| 0.5 + 0.25 * (j % 4) as f64).collect();
+        let gains =
+            AdaptationGains::new(2.0, gain.clone(), 0.1, DataWeight::SpeedSquared, 0.7).unwrap();
+        let builder = if m == 5 {
+            sim(11, 4, &[0.1, 40.0, 0.1, 0.1, 60.0], gains.clone(), 5.0).unwrap()
+        } else {
+            AdaptiveSimulation::builder(&starts(11, 4))
+                .gains(gains.clone())
+                .ladybug(5.0, 4)
+        };
+        let dt = 0.01;
+        let mut s = builder
+            .integrator(AdaptiveIntegrator::SemiImplicitEuler)
+            .dt(dt)
+            .build()
+            .unwrap();
+        spread_estimates(&mut s, m);
+        let b = block_len(m);
+        let x = s.state().to_vec();
+        let r = s.evaluate().unwrap().to_vec();
+        s.step().unwrap();
+        let after = s.state().to_vec();
+        let gamma = gains.gamma();
+        for i in 0..11 {
+            let (blk, rate) = (&x[i * b..(i + 1) * b], &r[i * b..(i + 1) * b]);
+            let l = s.learner(i); // Λ⁺ and λ⁺ after the step, to compare below
+            let lam =
+                |v: &[f64], j: usize, c: usize| v[2 + m + packed_index(m, j.min(c), j.max(c))];
+            let a = &blk[2..2 + m];
+            let mut lhs = DMatrix::zeros(m, m);
+            let mut rhs = nalgebra::DVector::zeros(m);
+            for j in 0..m {
+                let mut lam_a = 0.0;
+                for c in 0..m {
+                    let plus = lam(blk, j, c) + dt * lam(rate, j, c);
+                    lhs[(j, c)] = dt * gamma * plus + if j == c { 1.0 / gain[j] } else { 0.0 };
+                    lam_a += lam(blk, j, c) * a[c];
+                    assert!(
+                        (l.lambda(j, c) - plus).abs() <= 1e-14 * (1.0 + plus.abs()),
+                        "robot {i}: Λ⁺"
+                    );
+                }
+                let small_rate = rate[2 + m + packed_len(m) + j];
+                let pre = rate[2 + j] / gain[j] + gamma * lam_a; // −F â − ζ Σ + γ λ
+                rhs[j] = a[j] / gain[j] + dt * (pre + gamma * dt * small_rate);
+            }
+            let want = lhs.lu().solve(&rhs).unwrap();
+            for j in 0..m {
+                let got = after[i * b + 2 + j];
+                assert!(
+                    got > 0.1,
+                    "robot {i}: â_{j} = {got} reached a_min (the test wants no projection)"
+                );
+                assert!(
+                    (got - want[j]).abs() <= 1e-12 * want[j].abs(),
+                    "m {m}, robot {i}, â_{j}: {got} vs {}",
+                    want[j]
+                );
+            }
+            for c in 0..2 {
+                let p = blk[c] + dt * rate[c];
+                assert!((after[i * b + c] - p).abs() <= 1e-15, "robot {i}: position");
+            }
+        }
+    }
+}
+
+/// The consensus term of eq. 22 is assembled from the Voronoi neighbours: at one state,
+/// the rates with ζ = 0.7 less those with ζ = 0 are `−Γ ζ Σ_{j ∈ N_i} l_ij (â_i − â_j)`,
+/// with the neighbours and shared edge lengths `l_ij` of a partition built here from the
+/// robots' positions. Everything else in the rate is the same computation in both, so
+/// the difference is exact but for the rounding of `pre − ζ Σ` (a few ulps of the rate).
+/// For m = 1 (one Gaussian) and m = 5.
+#[test]
+fn consensus_rates_come_from_the_voronoi_neighbours() {
+    let q = ConvexPolygon::unit_square();
+    for m in [1usize, 5] {
+        let gain: Vec<f64> = (0..m).map(|j| 1.0 + 0.5 * j as f64).collect();
+        let build = |zeta: f64| {
+            let gains =
+                AdaptationGains::new(2.0, gain.clone(), 0.1, DataWeight::SpeedSquared, zeta)
+                    .unwrap();
+            let builder = if m == 1 {
+                let basis = BasisNetwork::grid(&q, 1, 1, 0.3, ConstantTerm::Omitted).unwrap();
+                AdaptiveSimulation::builder(&starts(9, 2))
+                    .truth(basis.with_parameters(vec![50.0], 0.1).unwrap())
+                    .gains(gains)
+                    .ladybug(5.0, 2)
+            } else {
+                sim(9, 2, &[0.1, 40.0, 0.1, 0.1, 60.0], gains, 5.0).unwrap()
+            };
+            builder.dt(0.005).build().unwrap()
+        };
+        let mut s = build(0.7);
+        spread_estimates(&mut s, m);
+        let x = s.state().to_vec();
+        let with = s.evaluate().unwrap().to_vec();
+        let mut s0 = build(0.0);
+        s0.set_state(&x).unwrap();
+        let without = s0.evaluate().unwrap().to_vec();
+        let b = block_len(m);
+        let positions: Vec<Point> = x.chunks_exact(b).map(|c| Point::new(c[0], c[1])).collect();
+        let v = VoronoiPartition::new(&q, &positions).unwrap();
+        let mut seen = 0.0f64;
+        for i in 0..9 {
+            for j in 0..m {
+                let a_i = x[i * b + 2 + j];
+                let sum: f64 = v
+                    .neighbors(i)
+                    .iter()
+                    .map(|&k| v.shared_edge_length(i, k) * (a_i - x[k * b + 2 + j]))
+                    .sum();
+                let want = -gain[j] * 0.7 * sum;
+                let (w, wo) = (with[i * b + 2 + j], without[i * b + 2 + j]);
+                let got = w - wo;
+                assert!(
+                    (got - want).abs() <= 1e-13 * (w.abs() + wo.abs()) + 1e-15,
+                    "m {m}, robot {i}, j {j}: {got} vs {want}"
+                );
+                seen = seen.max(want.abs());
+            }
+        }
+        assert!(
+            seen > 0.05,
+            "m {m}: the consensus terms are not negligible ({seen})"
+        );
+    }
+}

@@ -762,3 +762,164 @@ fn basis_grid_centres_subdivide_the_bounding_box() {
         assert_eq!(g.sigma.to_bits(), 0.4f64.to_bits());
     }
 }
+
+/// `ẋ = t³`: a system whose rate depends on time alone.
+struct Cubic;
+
+impl ladybug_control::Dynamics for Cubic {
+    fn dim(&self) -> usize {
+        1
+    }
+    fn derivative(&mut self, t: f64, _: &[f64], dx: &mut [f64]) -> Result<(), ControlError> {
+        dx[0] = t * t * t;
+        Ok(())
+    }
+}
+
+/// RK4 takes its stages at `t`, `t + dt/2` (twice) and `t + dt`: on `ẋ = f(t)` it is
+/// Simpson's rule, exact for a cubic f, so one step from t = 0.3 by dt = 0.2 adds
+/// `∫ t³ dt = (0.5⁴ − 0.3⁴)/4` to rounding (a few operations on numbers ≤ 0.07: 1e-16). A
+/// stage at a wrong time (`t − dt/2`, `t · dt/2`) misses by ≥ 1e-3. Euler adds `dt · t³`.
+#[test]
+fn rk4_takes_its_stages_at_their_times() {
+    use ladybug_control::Stepper;
+    let (t, dt) = (0.3, 0.2);
+    let mut x = [1.0];
+    Stepper::new(Integrator::Rk4)
+        .step(&mut Cubic, t, dt, &mut x)
+        .unwrap();
+    let want = 1.0 + (0.5f64.powi(4) - 0.3f64.powi(4)) / 4.0;
+    assert!((x[0] - want).abs() <= 1e-15, "{} vs {want}", x[0]);
+    let mut x = [1.0];
+    Stepper::new(Integrator::Euler)
+        .step(&mut Cubic, t, dt, &mut x)
+        .unwrap();
+    assert!((x[0] - (1.0 + dt * t * t * t)).abs() <= 1e-16, "{}", x[0]);
+}
+
+/// The network reports the rule it was built with.
+#[test]
+fn the_network_reports_its_rule() {
+    let start = seeded_points(&ConvexPolygon::unit_square(), 6, 3);
+    for rule in [Rule::Triangle { degree: 12 }, Rule::adaptive(1e-7).unwrap()] {
+        let sim = NonAdaptiveSimulation::builder(&start)
+            .rule(rule)
+            .build()
+            .unwrap();
+        assert_eq!(sim.network().rule(), &rule);
+    }
+}
+
+/// `evaluate` skips only an evaluation at the very same positions: moving one robot in y
+/// alone (its x bits unchanged) is evaluated afresh, with the bits of a new network's
+/// evaluation there; the same positions again keep the same results.
+#[test]
+fn evaluation_is_repeated_when_only_a_y_changes() {
+    use ladybug_control::CoverageNetwork;
+    let q = ConvexPolygon::unit_square();
+    let p = seeded_points(&q, 8, 5);
+    let law = LadybugLaw::ladybug(1.0, 10.0, p.len(), 1).unwrap();
+    let network = || {
+        CoverageNetwork::new(
+            q.clone(),
+            GaussianMixture::paper(),
+            Rule::default(),
+            law.clone(),
+        )
+    };
+    let bits = |n: &CoverageNetwork<GaussianMixture>| -> Vec<u64> {
+        n.last_evaluation()
+            .1
+            .iter()
+            .flat_map(|u| [u.velocity.x, u.velocity.y, u.coverage.mass, u.coverage.cost])
+            .map(f64::to_bits)
+            .collect()
+    };
+    let mut moved = p.clone();
+    moved[3].y += 0.01;
+    assert_eq!(moved[3].x.to_bits(), p[3].x.to_bits());
+    let mut n = network();
+    n.evaluate(&p).unwrap();
+    let before = bits(&n);
+    n.evaluate(&p).unwrap();
+    assert_eq!(bits(&n), before, "the same positions, the same results");
+    n.evaluate(&moved).unwrap();
+    let mut fresh = network();
+    fresh.evaluate(&moved).unwrap();
+    assert_eq!(bits(&n), bits(&fresh), "robot 3 moved in y only");
+    assert_ne!(bits(&n), before);
+}
+
+/// The snapshot's mean error is `Σ_i ‖e_i‖ / n` of the cells computed independently
+/// (`network_coverage` on a partition of the same positions, same rule: the same cell
+/// integrals, so agreement to a few roundings of the sum, 1e-14 relative).
+#[test]
+fn snapshot_mean_error_is_the_mean_of_the_cells_errors() {
+    let q = ConvexPolygon::unit_square();
+    let start = seeded_points(&q, 12, 9);
+    let mut sim = NonAdaptiveSimulation::builder(&start).build().unwrap();
+    for _ in 0..3 {
+        sim.step().unwrap();
+    }
+    let s = sim.snapshot().unwrap();
+    let p = sim.positions();
+    let mut cells = Vec::new();
+    network_coverage(
+        &VoronoiPartition::new(&q, &p).unwrap(),
+        &GaussianMixture::paper(),
+        &Rule::default(),
+        &mut cells,
+    )
+    .unwrap();
+    let want = cells.iter().map(|c| c.error.norm()).sum::<f64>() / cells.len() as f64;
+    assert!(
+        (s.mean_error - want).abs() <= 1e-14 * want,
+        "{} vs {want}",
+        s.mean_error
+    );
+}
+
+/// Without a constant term, a batch's rows of Gaussians beyond the cut-off
+/// (`CUTOFF_SIGMAS` σ from the batch's cell in x) are exactly 0 while another Gaussian is
+/// near, and the near one's row has the bits of `fill` at every lane (its documented
+/// contract). Two Gaussians of σ = 0.05 at x = 0.1 and 0.9 (a 2 × 1 grid, the separable
+/// route), a batch in [0.05, 0.15]²: the far one is 0.75 = 15σ away (its value there,
+/// about e⁻¹¹², is not 0).
+#[test]
+fn far_rows_are_zero_beside_a_near_one() {
+    use ladybug_control::ConstantTerm;
+    let basis = BasisNetwork::new(
+        ConstantTerm::Omitted,
+        &[(Point::new(0.1, 0.5), 0.05), (Point::new(0.9, 0.5), 0.05)],
+    )
+    .unwrap();
+    let mut b = PointBatch {
+        len: BATCH,
+        x: [0.0; BATCH],
+        y: [0.0; BATCH],
+        w: [1.0; BATCH],
+        bounds: (Point::new(0.05, 0.45), Point::new(0.15, 0.55)),
+    };
+    for k in 0..BATCH {
+        b.x[k] = 0.05 + 0.1 * k as f64 / BATCH as f64;
+        b.y[k] = 0.45 + 0.1 * ((k * 7) % BATCH) as f64 / BATCH as f64;
+    }
+    let mut rows = [[f64::NAN; BATCH]; 2];
+    basis.fill_batch(&b, &mut rows);
+    let mut at = [0.0; 2];
+    for k in 0..BATCH {
+        basis.fill(b.point(k), &mut at);
+        assert_eq!(rows[0][k].to_bits(), at[0].to_bits(), "lane {k}");
+        assert!(rows[0][k] > 0.0);
+        assert_eq!(
+            rows[1][k].to_bits(),
+            0f64.to_bits(),
+            "lane {k}: the far row"
+        );
+        assert!(
+            at[1] > 0.0,
+            "lane {k}: the far Gaussian is not 0 there ({})",
+            at[1]
+        );
+    }
+}
