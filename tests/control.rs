@@ -880,46 +880,72 @@ fn snapshot_mean_error_is_the_mean_of_the_cells_errors() {
 }
 
 /// Without a constant term, a batch's rows of Gaussians beyond the cut-off
-/// (`CUTOFF_SIGMAS` σ from the batch's cell in x) are exactly 0 while another Gaussian is
-/// near, and the near one's row has the bits of `fill` at every lane (its documented
-/// contract). Two Gaussians of σ = 0.05 at x = 0.1 and 0.9 (a 2 × 1 grid, the separable
-/// route), a batch in [0.05, 0.15]²: the far one is 0.75 = 15σ away (its value there,
-/// about e⁻¹¹², is not 0).
+/// (`CUTOFF_SIGMAS` σ from the batch's cell along an axis) are exactly 0 while other
+/// Gaussians are near, and the near ones' rows have the bits of `fill` at every lane (the
+/// documented contract). A 3 × 3 grid of σ = 0.05 on the unit square (centres at 1/6,
+/// 1/2, 5/6 on each axis: the separable route), a batch in [0.1, 0.2]²: the Gaussians
+/// at x = 5/6 or y = 5/6 are at least 0.63 = 12.7σ away (their value there, about e⁻⁷⁹,
+/// is not 0), the others within 8σ. Also the 2 × 1 grid (two Gaussians: the direct route).
 #[test]
-fn far_rows_are_zero_beside_a_near_one() {
+fn far_rows_are_zero_beside_near_ones() {
     use ladybug_control::ConstantTerm;
-    let basis = BasisNetwork::new(
+    let q = ConvexPolygon::unit_square();
+    let grid = BasisNetwork::grid(&q, 3, 3, 0.05, ConstantTerm::Omitted).unwrap();
+    let pair = BasisNetwork::new(
         ConstantTerm::Omitted,
         &[(Point::new(0.1, 0.5), 0.05), (Point::new(0.9, 0.5), 0.05)],
     )
     .unwrap();
-    let mut b = PointBatch {
-        len: BATCH,
-        x: [0.0; BATCH],
-        y: [0.0; BATCH],
-        w: [1.0; BATCH],
-        bounds: (Point::new(0.05, 0.45), Point::new(0.15, 0.55)),
-    };
-    for k in 0..BATCH {
-        b.x[k] = 0.05 + 0.1 * k as f64 / BATCH as f64;
-        b.y[k] = 0.45 + 0.1 * ((k * 7) % BATCH) as f64 / BATCH as f64;
-    }
-    let mut rows = [[f64::NAN; BATCH]; 2];
-    basis.fill_batch(&b, &mut rows);
-    let mut at = [0.0; 2];
-    for k in 0..BATCH {
-        basis.fill(b.point(k), &mut at);
-        assert_eq!(rows[0][k].to_bits(), at[0].to_bits(), "lane {k}");
-        assert!(rows[0][k] > 0.0);
-        assert_eq!(
-            rows[1][k].to_bits(),
-            0f64.to_bits(),
-            "lane {k}: the far row"
-        );
-        assert!(
-            at[1] > 0.0,
-            "lane {k}: the far Gaussian is not 0 there ({})",
-            at[1]
-        );
+    for (basis, lo, far) in [
+        (grid, Point::new(0.1, 0.1), 0.63),
+        (pair, Point::new(0.05, 0.45), 0.75),
+    ] {
+        let m = basis.len();
+        let mut b = PointBatch {
+            len: BATCH,
+            x: [0.0; BATCH],
+            y: [0.0; BATCH],
+            w: [1.0; BATCH],
+            bounds: (lo, Point::new(lo.x + 0.1, lo.y + 0.1)),
+        };
+        for k in 0..BATCH {
+            b.x[k] = lo.x + 0.1 * k as f64 / BATCH as f64;
+            b.y[k] = lo.y + 0.1 * ((k * 7) % BATCH) as f64 / BATCH as f64;
+        }
+        let mut rows = vec![[f64::NAN; BATCH]; m];
+        basis.fill_batch(&b, &mut rows);
+        let mut at = vec![0.0; m];
+        let (mut zero, mut near) = (0, 0);
+        for k in 0..BATCH {
+            basis.fill(b.point(k), &mut at);
+            for j in 0..m {
+                let c = basis.gaussians()[j].mean;
+                let d = (c.x - b.bounds.1.x)
+                    .max(lo.x - c.x)
+                    .max(c.y - b.bounds.1.y)
+                    .max(lo.y - c.y);
+                assert!(
+                    at[j] > 0.0,
+                    "lane {k}, Gaussian {j}: not 0 in truth ({})",
+                    at[j]
+                );
+                if d >= far - 1e-12 {
+                    assert_eq!(
+                        rows[j][k].to_bits(),
+                        0f64.to_bits(),
+                        "lane {k}: far Gaussian {j}"
+                    );
+                    zero += 1;
+                } else {
+                    assert_eq!(
+                        rows[j][k].to_bits(),
+                        at[j].to_bits(),
+                        "lane {k}, Gaussian {j}"
+                    );
+                    near += 1;
+                }
+            }
+        }
+        assert!(zero > 0 && near > 0, "{zero} far and {near} near values");
     }
 }
