@@ -918,30 +918,22 @@ fn far_rows_are_zero_beside_near_ones() {
         let (mut zero, mut near) = (0, 0);
         for k in 0..BATCH {
             basis.fill(b.point(k), &mut at);
-            for j in 0..m {
-                let c = basis.gaussians()[j].mean;
+            for (j, ((row, &v), g)) in rows.iter().zip(&at).zip(basis.gaussians()).enumerate() {
+                let c = g.mean;
                 let d = (c.x - b.bounds.1.x)
                     .max(lo.x - c.x)
                     .max(c.y - b.bounds.1.y)
                     .max(lo.y - c.y);
-                assert!(
-                    at[j] > 0.0,
-                    "lane {k}, Gaussian {j}: not 0 in truth ({})",
-                    at[j]
-                );
+                assert!(v > 0.0, "lane {k}, Gaussian {j}: not 0 in truth ({v})");
                 if d >= far - 1e-12 {
                     assert_eq!(
-                        rows[j][k].to_bits(),
+                        row[k].to_bits(),
                         0f64.to_bits(),
                         "lane {k}: far Gaussian {j}"
                     );
                     zero += 1;
                 } else {
-                    assert_eq!(
-                        rows[j][k].to_bits(),
-                        at[j].to_bits(),
-                        "lane {k}, Gaussian {j}"
-                    );
+                    assert_eq!(row[k].to_bits(), v.to_bits(), "lane {k}, Gaussian {j}");
                     near += 1;
                 }
             }

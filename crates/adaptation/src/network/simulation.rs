@@ -137,7 +137,7 @@ impl<S: SensoryFunction> AdaptiveSimulation<S> {
     /// the state is unchanged on error.
     pub fn step(&mut self) -> Result<(), ControlError> {
         // On the pool, entered once for the whole step ([`ladybug_control::on_thread_pool`]).
-        ladybug_control::on_thread_pool(|| self.step_on_this_thread())
+        ladybug_control::on_thread_pool(self.sys.robots(), || self.step_on_this_thread())
     }
 
     /// [`AdaptiveSimulation::step`] on the calling thread.
