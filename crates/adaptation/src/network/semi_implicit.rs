@@ -309,8 +309,8 @@ mod tests {
     use crate::learner::{Fixed, PAPER_M};
     use ladybug_testkit::strategies::Xorshift;
 
-    /// A random SPD system of size m (row-major, full): `B Bᵀ + m I`-like with entries of
-    /// both signs, and its right-hand side.
+    /// A random SPD system of size m (row-major, full): `B Bᵀ` (entries of `B` uniform in
+    /// [−1, 1)) plus a diagonal uniform in [0.1, 1.1), and a right-hand side in [−2, 2).
     fn spd(r: &mut Xorshift, m: usize) -> (Vec<f64>, Vec<f64>) {
         let b: Vec<f64> = (0..m * m).map(|_| r.range(-1.0, 1.0)).collect();
         let mut a = vec![0.0; m * m];
