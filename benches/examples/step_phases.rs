@@ -5,9 +5,11 @@
 //! Records the positions of `nonadaptive_loop`'s run (the paper's sec. III-B law, seeded
 //! uniform starts), then replays them, each phase timed alone over the same positions
 //! and inside one pool entry (`on_thread_pool`, as a step runs): the partition's
-//! recompute (carried from the previous positions), the whole evaluation (the partition
-//! and every robot's cell integrals and law), and the whole step. Prints µs per
-//! robot-step of each (medians over the steps would hide nothing here: totals / steps).
+//! recompute (carried from the previous positions) and the whole evaluation (the
+//! partition and every robot's cell integrals and law). Prints each total over the steps
+//! divided by n × steps, µs per robot-step, with the step's own, timed in the recording
+//! pass (which also copies the positions out): the "rest of the step" is the difference
+//! of two passes, rough, and can come out slightly negative.
 use ladybug_benches::uniform_unit_square;
 use ladybug_control::{
     CoverageNetwork, GaussianMixture, LadybugLaw, NonAdaptiveSimulation, on_thread_pool,
