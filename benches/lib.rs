@@ -98,3 +98,19 @@ pub fn library_stepper(p: &ladybug_simulator::Prepared) -> Box<dyn FnMut()> {
         }
     }
 }
+
+/// The loop examples' two arguments, `N STEPS` (the number of robots and of steps), with
+/// these defaults where absent.
+///
+/// # Panics
+/// If an argument is not an integer (the examples are measurement tools).
+pub fn robots_and_steps(default_n: usize, default_steps: usize) -> (usize, usize) {
+    let args: Vec<usize> = std::env::args()
+        .skip(1)
+        .map(|a| a.parse().expect("integer"))
+        .collect();
+    (
+        args.first().copied().unwrap_or(default_n),
+        args.get(1).copied().unwrap_or(default_steps),
+    )
+}

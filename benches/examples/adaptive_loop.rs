@@ -2,17 +2,10 @@
 //! `cargo run --release -p ladybug-benches --example adaptive_loop -- N STEPS`
 //! (`LADYBUG_SIMD=baseline|avx2|avx512` forces a SIMD level; unset: the best available).
 use ladybug_adaptation::AdaptiveSimulation;
-use ladybug_benches::{simd_level_from_env, uniform_unit_square};
+use ladybug_benches::{robots_and_steps, simd_level_from_env, uniform_unit_square};
 
 fn main() {
-    let args: Vec<usize> = std::env::args()
-        .skip(1)
-        .map(|a| a.parse().expect("integer"))
-        .collect();
-    let (n, steps) = (
-        args.first().copied().unwrap_or(1000),
-        args.get(1).copied().unwrap_or(20),
-    );
+    let (n, steps) = robots_and_steps(1000, 20);
     // The paper's sec. IV-B run (eq. 35's truth and basis, k = 1, f = 10, γ = 5, Γ = I,
     // a_min = 0.1, semi-implicit Euler: the builder's defaults), signs from seed 1, dt = 0.001.
     let mut sim = AdaptiveSimulation::builder(&uniform_unit_square(n, 3))

@@ -1,18 +1,11 @@
 //! Non-adaptive steps in a loop, for profiling:
 //! `cargo run --release -p ladybug-benches --example nonadaptive_loop -- N STEPS`
 //! (`LADYBUG_SIMD=baseline|avx2|avx512` forces a SIMD level; unset: the best available).
-use ladybug_benches::{simd_level_from_env, uniform_unit_square};
+use ladybug_benches::{robots_and_steps, simd_level_from_env, uniform_unit_square};
 use ladybug_control::NonAdaptiveSimulation;
 
 fn main() {
-    let args: Vec<usize> = std::env::args()
-        .skip(1)
-        .map(|a| a.parse().expect("integer"))
-        .collect();
-    let (n, steps) = (
-        args.first().copied().unwrap_or(10_000),
-        args.get(1).copied().unwrap_or(20),
-    );
+    let (n, steps) = robots_and_steps(10_000, 20);
     // The paper's sec. III-B run (k = 1, f = 10, Q the unit square, φ of eq. 11, explicit
     // Euler, dt = 0.01: the builder's defaults), signs from seed 1, from seeded uniform starts.
     let mut sim = NonAdaptiveSimulation::builder(&uniform_unit_square(n, 3))

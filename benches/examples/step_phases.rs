@@ -10,7 +10,7 @@
 //! divided by n × steps, µs per robot-step, with the step's own, timed in the recording
 //! pass (which also copies the positions out): the "rest of the step" is the difference
 //! of two passes, rough, and can come out slightly negative.
-use ladybug_benches::uniform_unit_square;
+use ladybug_benches::{robots_and_steps, uniform_unit_square};
 use ladybug_control::{
     CoverageNetwork, GaussianMixture, LadybugLaw, NonAdaptiveSimulation, on_thread_pool,
 };
@@ -19,14 +19,7 @@ use ladybug_quadrature::Rule;
 use std::time::Instant;
 
 fn main() {
-    let args: Vec<usize> = std::env::args()
-        .skip(1)
-        .map(|a| a.parse().expect("integer"))
-        .collect();
-    let (n, steps) = (
-        args.first().copied().unwrap_or(10_000),
-        args.get(1).copied().unwrap_or(50),
-    );
+    let (n, steps) = robots_and_steps(10_000, 50);
     let start = uniform_unit_square(n, 3);
     let mut sim = NonAdaptiveSimulation::builder(&start)
         .ladybug(10.0, 1)
