@@ -33,7 +33,7 @@ fn main() {
     }
     let step = t.elapsed().as_secs_f64();
     let q = ConvexPolygon::unit_square();
-    let (partition, evaluation) = on_thread_pool(n, || {
+    let (partition, evaluation) = on_thread_pool(true, || {
         let mut v = VoronoiPartition::new(&q, &trajectory[0]).expect("partition");
         let t = Instant::now();
         for p in &trajectory[1..] {
