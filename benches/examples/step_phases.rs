@@ -12,7 +12,7 @@
 //! of two passes, rough, and can come out slightly negative.
 use ladybug_benches::{robots_and_steps, uniform_unit_square};
 use ladybug_control::{
-    CoverageNetwork, GaussianMixture, LadybugLaw, NonAdaptiveSimulation, on_thread_pool,
+    CoverageNetwork, GaussianMixture, LadybugLaw, Loops, NonAdaptiveSimulation, on_thread_pool,
 };
 use ladybug_geometry::{ConvexPolygon, Point, VoronoiPartition};
 use ladybug_quadrature::Rule;
@@ -33,7 +33,7 @@ fn main() {
     }
     let step = t.elapsed().as_secs_f64();
     let q = ConvexPolygon::unit_square();
-    let (partition, evaluation) = on_thread_pool(true, || {
+    let (partition, evaluation) = on_thread_pool(Loops::Split, || {
         let mut v = VoronoiPartition::new(&q, &trajectory[0]).expect("partition");
         let t = Instant::now();
         for p in &trajectory[1..] {

@@ -94,4 +94,4 @@ pub use network::{
     CoverageContext, CoverageNetwork, NonAdaptiveSimulation, RobotInput, RobotUpdate, Snapshot,
     positions_in_region, robot_control,
 };
-pub use pool::on_thread_pool;
+pub use pool::{Loops, on_thread_pool};

@@ -388,7 +388,7 @@ impl<S: SensoryFunction> NonAdaptiveSimulation<S> {
     /// As [`CoverageNetwork::evaluate`]; the state is unchanged on error.
     pub fn step(&mut self) -> Result<(), ControlError> {
         // On the pool, entered once for the whole step ([`crate::on_thread_pool`]).
-        crate::on_thread_pool(self.state.len() / 2 >= 2 * MIN_ROBOTS_PER_TASK, || {
+        crate::on_thread_pool(self.loops(), || {
             // Step a copy (allocation-free: the scratch buffer is reused), keep it on success.
             self.scratch.copy_from_slice(&self.state);
             self.stepper
@@ -440,5 +440,11 @@ impl<S: SensoryFunction> NonAdaptiveSimulation<S> {
                 .map(|u| u.coverage.mass * k * u.coverage.error.norm_squared())
                 .sum::<f64>(),
         })
+    }
+
+    /// Whether a step's parallel loops split (the cells go [`MIN_ROBOTS_PER_TASK`] per
+    /// task), for [`crate::on_thread_pool`].
+    fn loops(&self) -> crate::Loops {
+        crate::Loops::of(self.state.len() / 2, MIN_ROBOTS_PER_TASK)
     }
 }

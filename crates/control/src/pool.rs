@@ -1,10 +1,31 @@
 //! Where a step runs: on a worker of rayon's pool, entered once per call.
 
-/// Run `f` on a worker thread of rayon's current pool when `splits` (on the calling thread
-/// when it already is one, or when `!splits`) and return its result. `splits` says
-/// whether some parallel loop of `f` will split its work: a caller knows its loops'
-/// smallest task (a step of n robots whose loops take at least `MIN_ROBOTS_PER_TASK`
-/// robots per task splits when `n ≥ 2 · MIN_ROBOTS_PER_TASK`).
+/// Whether some parallel loop of a piece of work (a step, a run) splits it among threads.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Loops {
+    /// Some loop splits: entering the pool once saves a hand-over per such loop.
+    Split,
+    /// Every loop runs on the calling thread: entering would be a hand-over for nothing.
+    Inline,
+}
+
+impl Loops {
+    /// For `items` items (robots) in loops of at least `min_per_task` items per task: a
+    /// loop splits from `2 · min_per_task` items.
+    pub fn of(items: usize, min_per_task: usize) -> Self {
+        if items >= 2 * min_per_task {
+            Loops::Split
+        } else {
+            Loops::Inline
+        }
+    }
+}
+
+/// Run `f` on a worker thread of rayon's current pool when its `loops` split (on the
+/// calling thread when it already is one, or when they do not) and return its result. A
+/// caller knows its loops' smallest task: a step of n robots whose loops take at least
+/// `MIN_ROBOTS_PER_TASK` robots per task splits from `n = 2 · MIN_ROBOTS_PER_TASK`
+/// ([`Loops::of`]).
 ///
 /// A step runs a dozen parallel loops (the partition's phases, the cells, the update).
 /// Each one that splits, called from a thread outside the pool, enters it by itself: it
@@ -23,9 +44,14 @@
 ///
 /// # Example
 /// ```
-/// let sum: u64 = ladybug_control::on_thread_pool(true, || (1..=10u64).sum());
+/// use ladybug_control::{Loops, on_thread_pool};
+/// let sum: u64 = on_thread_pool(Loops::of(1000, 64), || (1..=10u64).sum());
 /// assert_eq!(sum, 55);
+/// assert_eq!(Loops::of(127, 64), Loops::Inline);
 /// ```
-pub fn on_thread_pool<R: Send>(splits: bool, f: impl FnOnce() -> R + Send) -> R {
-    if splits { rayon::scope(|_| f()) } else { f() }
+pub fn on_thread_pool<R: Send>(loops: Loops, f: impl FnOnce() -> R + Send) -> R {
+    match loops {
+        Loops::Split => rayon::scope(|_| f()),
+        Loops::Inline => f(),
+    }
 }

@@ -307,8 +307,9 @@ pub(crate) fn start(p: &Prepared) -> Result<Box<dyn Runner>, ladybug_control::Co
 /// metric came out NaN or infinite (never written to an output).
 pub fn run_with(p: &Prepared, options: RunOptions<'_>) -> Result<RunOutput, SimError> {
     // The whole run on the pool, entered once ([`ladybug_control::on_thread_pool`]): each
-    // step and record then starts its parallel loops from inside it (one hand-over per run).
-    ladybug_control::on_thread_pool(true, || run_here(p, options))
+    // step and record then starts its parallel loops from inside it; entered whatever the
+    // size, one hand-over per run.
+    ladybug_control::on_thread_pool(ladybug_control::Loops::Split, || run_here(p, options))
 }
 
 /// [`run_with`] on the calling thread.

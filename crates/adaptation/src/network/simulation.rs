@@ -137,7 +137,7 @@ impl<S: SensoryFunction> AdaptiveSimulation<S> {
     /// the state is unchanged on error.
     pub fn step(&mut self) -> Result<(), ControlError> {
         // On the pool, entered once for the whole step ([`ladybug_control::on_thread_pool`]).
-        ladybug_control::on_thread_pool(self.splits(), || self.step_on_this_thread())
+        ladybug_control::on_thread_pool(self.loops(), || self.step_on_this_thread())
     }
 
     /// [`AdaptiveSimulation::step`] on the calling thread.
@@ -276,9 +276,9 @@ impl<S: SensoryFunction> AdaptiveSimulation<S> {
         &self.sys
     }
 
-    /// Whether a step's parallel loops split their work (each takes at least
-    /// `MIN_ROBOTS_PER_TASK` robots per task), so that entering the pool once pays.
-    fn splits(&self) -> bool {
-        self.sys.robots() >= 2 * super::MIN_ROBOTS_PER_TASK
+    /// Whether a step's parallel loops split (each takes at least `MIN_ROBOTS_PER_TASK`
+    /// robots per task), for [`ladybug_control::on_thread_pool`].
+    fn loops(&self) -> ladybug_control::Loops {
+        ladybug_control::Loops::of(self.sys.robots(), super::MIN_ROBOTS_PER_TASK)
     }
 }
