@@ -114,3 +114,28 @@ pub fn robots_and_steps(default_n: usize, default_steps: usize) -> (usize, usize
         args.get(1).copied().unwrap_or(default_steps),
     )
 }
+
+/// The loop examples' measurement: `steps` calls of `step` on `n` robots, timed; prints
+/// `n = N: T us per robot-step (simd LEVEL)` (the level `LADYBUG_SIMD` forces, or the
+/// best available).
+pub fn time_steps(n: usize, steps: usize, mut step: impl FnMut()) {
+    let level = simd_level_from_env();
+    let t = std::time::Instant::now();
+    for _ in 0..steps {
+        step();
+    }
+    println!(
+        "n = {n}: {:.2} us per robot-step (simd {level})",
+        t.elapsed().as_secs_f64() / (steps * n) as f64 * 1e6
+    );
+}
+
+/// Prints `state hash H`, an FNV-1a hash of the state's bits: equal across builds (e.g.
+/// with and without `-C target-cpu=native`) and thread counts exactly when the results
+/// are identical.
+pub fn print_state_hash(state: &[f64]) {
+    let hash = state.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, v| {
+        (h ^ v.to_bits()).wrapping_mul(0x0100_0000_01b3)
+    });
+    println!("state hash {hash:016x}");
+}
