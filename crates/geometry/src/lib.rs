@@ -59,3 +59,11 @@ pub use voronoi::{
 pub type Point = nalgebra::Point2<f64>;
 /// A vector in the plane.
 pub type Vector = nalgebra::Vector2<f64>;
+
+/// Whether the calling thread is outside rayon's pool: the partition's passes then run on
+/// it (a parallel pass called from there would hand its work to the pool and sleep on
+/// it, tens of microseconds per pass; a recompute large enough to split enters the pool
+/// once instead, `voronoi::partition`'s `on_pool`).
+pub(crate) fn outside_pool() -> bool {
+    rayon::current_thread_index().is_none()
+}

@@ -38,13 +38,13 @@ use crate::{ConvexPolygon, HalfPlane, Point, Vector};
 use predicates::{circumcentre_checked, orient};
 use rayon::prelude::*;
 
-/// Below this many triangles the per-triangle passes run on the calling thread: a
-/// parallel call costs a few microseconds of scheduling, more than such a pass.
-const PARALLEL_MIN_TRIANGLES: usize = 4096;
+/// Below this many triangles, or outside rayon's pool ([`crate::outside_pool`]), the
+/// per-triangle passes run on the calling thread (a parallel call costs microseconds).
+const PARALLEL_MIN_TRIANGLES: usize = 1024;
 
 /// Triangles per parallel task of the per-triangle passes (fixed, so that the work is
 /// split the same way whatever the thread count).
-const TRIANGLES_PER_TASK: usize = 2048;
+const TRIANGLES_PER_TASK: usize = 512;
 
 /// Why the triangulation cannot be used.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -250,7 +250,7 @@ impl Mesh {
             }
             failed
         };
-        let failed = if ntri < PARALLEL_MIN_TRIANGLES {
+        let failed = if ntri < PARALLEL_MIN_TRIANGLES || crate::outside_pool() {
             run(0, tris, &mut self.centres)
         } else {
             tris.par_chunks(TRIANGLES_PER_TASK)

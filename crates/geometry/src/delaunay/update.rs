@@ -118,7 +118,7 @@ impl Mesh {
             }
             moved
         };
-        let moved = if n < PARALLEL_MIN_TRIANGLES / 2 {
+        let moved = if n < PARALLEL_MIN_TRIANGLES / 2 || crate::outside_pool() {
             gather(0, &mut m.next, &mut m.disp2)
         } else {
             let run = TRIANGLES_PER_TASK;
@@ -146,7 +146,7 @@ impl Mesh {
             }
             count
         };
-        let unsafe_count = if ntri < PARALLEL_MIN_TRIANGLES {
+        let unsafe_count = if ntri < PARALLEL_MIN_TRIANGLES || crate::outside_pool() {
             safety(tris, &mut m.flag)
         } else {
             tris.par_chunks(TRIANGLES_PER_TASK)
@@ -277,7 +277,7 @@ impl Mesh {
             }
             count
         };
-        let bad = if ntri < PARALLEL_MIN_TRIANGLES {
+        let bad = if ntri < PARALLEL_MIN_TRIANGLES || crate::outside_pool() {
             test(0, tris, &mut m.flag)
         } else {
             tris.par_chunks(TRIANGLES_PER_TASK)

@@ -15,9 +15,9 @@ use std::ops::Range;
 /// them every result, are the same whatever the thread count).
 const SITES_PER_BLOCK: usize = 512;
 
-/// Below this many blocks the cell pass runs on the calling thread (a parallel call
-/// costs a few microseconds of scheduling).
-const PARALLEL_MIN_BLOCKS: usize = 4;
+/// Below this many blocks, or outside rayon's pool ([`crate::outside_pool`]), the cell
+/// pass runs on the calling thread (a parallel call costs microseconds of scheduling).
+const PARALLEL_MIN_BLOCKS: usize = 2;
 
 /// What every cell of the Delaunay route is computed from.
 struct MeshCells<'a> {
@@ -279,7 +279,7 @@ impl VoronoiPartition {
         };
         let ranks = |c: usize| c * SITES_PER_BLOCK..((c + 1) * SITES_PER_BLOCK).min(n);
         let blocks = &mut self.blocks[..blocks];
-        if blocks.len() < PARALLEL_MIN_BLOCKS {
+        if blocks.len() < PARALLEL_MIN_BLOCKS || crate::outside_pool() {
             blocks
                 .iter_mut()
                 .enumerate()

@@ -142,7 +142,7 @@ impl VoronoiPartition {
         region: &ConvexPolygon,
         generators: &[Point],
     ) -> Result<(), GeometryError> {
-        let result = self.compute(region, generators);
+        let result = on_pool(generators.len(), || self.compute(region, generators));
         if result.is_err() {
             self.clear();
         }
@@ -439,6 +439,31 @@ fn grid_forced() -> bool {
     return FORCE_GRID.with(std::cell::Cell::get);
     #[cfg(not(test))]
     false
+}
+
+/// Generators from which some pass of a recompute splits among threads: the cell pass
+/// from two blocks of 512 sites (`from_mesh`'s `SITES_PER_BLOCK`, `PARALLEL_MIN_BLOCKS`),
+/// the per-triangle passes from 1024 triangles (`delaunay`'s `PARALLEL_MIN_TRIANGLES`,
+/// about 520 generators).
+const ENTER_POOL_MIN_GENERATORS: usize = 513;
+
+/// `f` on a worker of rayon's pool when a recompute of `generators` splits and the pool
+/// has two threads or more: called from a thread outside the pool (a program's main
+/// thread, a Python call), each splitting pass would otherwise queue its work, wake a
+/// worker and sleep on it (as `ladybug_control::on_thread_pool` explains for a step).
+/// Inside the pool, below [`ENTER_POOL_MIN_GENERATORS`] and on one thread, `f` runs on the
+/// calling thread, and outside the pool every pass then runs there too
+/// ([`crate::outside_pool`]: one worker could only take the work in turn, after a
+/// hand-over). The passes combine their results in a fixed order, so the bits do not
+/// depend on where `f` runs.
+fn on_pool<R: Send>(generators: usize, f: impl FnOnce() -> R + Send) -> R {
+    // (Not with the grid route forced: the unit tests force it for the calling thread.)
+    if generators >= ENTER_POOL_MIN_GENERATORS && rayon::current_num_threads() > 1 && !grid_forced()
+    {
+        rayon::scope(|_| f())
+    } else {
+        f()
+    }
 }
 
 #[cfg(test)]
