@@ -17,7 +17,7 @@ const SITES_PER_BLOCK: usize = 512;
 
 /// Below this many blocks, or outside rayon's pool ([`crate::outside_pool`]), the cell
 /// pass runs on the calling thread (a parallel call costs microseconds of scheduling).
-const PARALLEL_MIN_BLOCKS: usize = 2;
+const PARALLEL_MIN_BLOCKS: usize = 4;
 
 /// What every cell of the Delaunay route is computed from.
 struct MeshCells<'a> {

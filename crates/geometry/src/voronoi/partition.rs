@@ -442,10 +442,10 @@ fn grid_forced() -> bool {
 }
 
 /// Generators from which some pass of a recompute splits among threads: the cell pass
-/// from two blocks of 512 sites (`from_mesh`'s `SITES_PER_BLOCK`, `PARALLEL_MIN_BLOCKS`),
-/// the per-triangle passes from 1024 triangles (`delaunay`'s `PARALLEL_MIN_TRIANGLES`,
-/// about 520 generators).
-const ENTER_POOL_MIN_GENERATORS: usize = 513;
+/// from four blocks of 512 sites (`from_mesh`'s `SITES_PER_BLOCK`, `PARALLEL_MIN_BLOCKS`);
+/// the per-triangle passes split from 4096 triangles (`delaunay`'s
+/// `PARALLEL_MIN_TRIANGLES`, about 2050 generators).
+const ENTER_POOL_MIN_GENERATORS: usize = 1537;
 
 /// `f` on a worker of rayon's pool when a recompute of `generators` splits and the pool
 /// has two threads or more: called from a thread outside the pool (a program's main
