@@ -379,3 +379,42 @@ fn adaptive_metrics_do_not_depend_on_threads() {
         assert_eq!(one, run(threads), "1 and {threads} threads differ");
     }
 }
+
+/// A partition computed from a thread outside every rayon pool (as `ladybug cells`, the
+/// Python package and the swarm's observer compute theirs): a recompute that splits enters
+/// the global pool once, or, on a one-thread pool, runs every pass on the calling thread
+/// (`VoronoiPartition::recompute`). The same bits as inside a 1-thread and a 2-thread pool,
+/// built afresh and carried.
+#[test]
+fn partitions_from_outside_the_pool_do_not_depend_on_where_they_run() {
+    use ladybug_geometry::VoronoiPartition;
+    let q = ConvexPolygon::unit_square();
+    let start = seeded_points(&q, 20_000, 0x9e37_79b9_7f4a_7c15);
+    let moved: Vec<Point> = start
+        .iter()
+        .map(|p| q.closest_point(Point::new(p.x + 1e-4 * p.y, p.y - 1e-4 * p.x)))
+        .collect();
+    let run = || -> Vec<Cells> {
+        let mut v = VoronoiPartition::new(&q, &start).unwrap();
+        let first = cells(&v);
+        v.recompute(&q, &moved).unwrap();
+        vec![first, cells(&v)]
+    };
+    // On a thread of its own, outside every pool.
+    let outside = std::thread::scope(|s| {
+        s.spawn(|| {
+            assert!(rayon::current_thread_index().is_none());
+            run()
+        })
+        .join()
+        .unwrap()
+    });
+    for threads in [1, 2] {
+        assert_same(
+            "outside the pool",
+            &pool(threads).install(run),
+            &outside,
+            threads,
+        );
+    }
+}
