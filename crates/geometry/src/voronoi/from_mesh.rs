@@ -13,11 +13,11 @@ use std::ops::Range;
 
 /// Sites per block of the Delaunay route's cell pass (fixed, so that blocks, and with
 /// them every result, are the same whatever the thread count).
-const SITES_PER_BLOCK: usize = 512;
+pub(super) const SITES_PER_BLOCK: usize = 512;
 
 /// Below this many blocks, or outside rayon's pool ([`crate::outside_pool`]), the cell
 /// pass runs on the calling thread (a parallel call costs microseconds of scheduling).
-const PARALLEL_MIN_BLOCKS: usize = 4;
+pub(super) const PARALLEL_MIN_BLOCKS: usize = 4;
 
 /// What every cell of the Delaunay route is computed from.
 struct MeshCells<'a> {

@@ -441,11 +441,12 @@ fn grid_forced() -> bool {
     false
 }
 
-/// Generators from which some pass of a recompute splits among threads: the cell pass
-/// from four blocks of 512 sites (`from_mesh`'s `SITES_PER_BLOCK`, `PARALLEL_MIN_BLOCKS`);
-/// the per-triangle passes split from 4096 triangles (`delaunay`'s
-/// `PARALLEL_MIN_TRIANGLES`, about 2050 generators).
-const ENTER_POOL_MIN_GENERATORS: usize = 1537;
+/// Generators from which some pass of a recompute splits among threads: the cell pass,
+/// from `PARALLEL_MIN_BLOCKS` blocks of `SITES_PER_BLOCK` sites (1537 today); the
+/// per-triangle passes split later, from `delaunay`'s `PARALLEL_MIN_TRIANGLES` (4096
+/// triangles, about 2050 generators).
+const ENTER_POOL_MIN_GENERATORS: usize =
+    super::from_mesh::SITES_PER_BLOCK * (super::from_mesh::PARALLEL_MIN_BLOCKS - 1) + 1;
 
 /// `f` on a worker of rayon's pool when a recompute of `generators` splits and the pool
 /// has two threads or more: called from a thread outside the pool (a program's main
