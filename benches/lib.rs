@@ -139,3 +139,8 @@ pub fn print_state_hash(state: &[f64]) {
     });
     println!("state hash {hash:016x}");
 }
+
+/// Robots per task of `CoverageNetwork::evaluate`'s parallel loop (`MIN_ROBOTS_PER_TASK` of
+/// `crates/control/src/network.rs`, not exported), for the examples that split a loop the
+/// way it does.
+pub const EVALUATE_ROBOTS_PER_TASK: usize = 64;

@@ -5,12 +5,9 @@
 //! splitting and hand-overs alone:
 //! `RAYON_NUM_THREADS=T cargo run --release -p ladybug-benches --example split_control -- ITEMS ITERS REPS`
 //! (defaults 2000 200 300: about 0.4 µs per item here). Prints µs per item and a checksum.
+use ladybug_benches::EVALUATE_ROBOTS_PER_TASK;
 use rayon::prelude::*;
 use std::time::Instant;
-
-/// Robots per task of `CoverageNetwork::evaluate`'s loop (`MIN_ROBOTS_PER_TASK` of
-/// `crates/control/src/network.rs`, not exported).
-const MIN_ROBOTS_PER_TASK: usize = 64;
 
 fn item(i: usize, iters: usize) -> f64 {
     let mut x = [i as f64 * 1e-3 + 1.0; 8];
@@ -34,7 +31,7 @@ fn main() {
     for _ in 0..reps {
         out.par_iter_mut()
             .enumerate()
-            .with_min_len(MIN_ROBOTS_PER_TASK)
+            .with_min_len(EVALUATE_ROBOTS_PER_TASK)
             .for_each(|(i, o)| *o = item(i, iters));
     }
     let per = t.elapsed().as_secs_f64() / (reps * items) as f64 * 1e6;

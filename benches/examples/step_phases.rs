@@ -13,7 +13,7 @@
 //! alone (`robot_control` per robot, split as `CoverageNetwork::evaluate` splits it),
 //! twice after each partition: a first pass reading cells the partition has just written,
 //! on either thread, and a second reading them again (whether cross-core reads cost).
-use ladybug_benches::{robots_and_steps, uniform_unit_square};
+use ladybug_benches::{EVALUATE_ROBOTS_PER_TASK, robots_and_steps, uniform_unit_square};
 
 use ladybug_control::{
     CoverageContext, CoverageNetwork, GaussianMixture, LadybugLaw, Loops, NonAdaptiveSimulation,
@@ -23,10 +23,6 @@ use ladybug_geometry::{ConvexPolygon, Point, VoronoiPartition};
 use ladybug_quadrature::Rule;
 use rayon::prelude::*;
 use std::time::Instant;
-
-/// Robots per task of `CoverageNetwork::evaluate`'s loop (`MIN_ROBOTS_PER_TASK` of
-/// `crates/control/src/network.rs`, not exported).
-const MIN_ROBOTS_PER_TASK: usize = 64;
 
 fn main() {
     let (n, steps) = robots_and_steps(10_000, 50);
@@ -84,7 +80,7 @@ fn main() {
                 updates
                     .par_iter_mut()
                     .enumerate()
-                    .with_min_len(MIN_ROBOTS_PER_TASK)
+                    .with_min_len(EVALUATE_ROBOTS_PER_TASK)
                     .for_each(|(i, u)| {
                         let input = RobotInput {
                             position: p[i],
