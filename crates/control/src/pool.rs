@@ -33,6 +33,9 @@ impl Loops {
 /// wake-ups per loop. Inside the pool a loop's work is split among the workers directly.
 /// So a step enters the pool once, here: `adaptive_loop 1000 200` on one thread spent 23%
 /// of its time in those hand-overs (2.58 → 1.98 µs per robot-step, `docs/performance.md`).
+/// It enters through [`ladybug_geometry::on_pool_awake`], which also keeps the other
+/// workers awake until the step ends: a worker left idle by a serial part (the
+/// partition's mesh update) would otherwise fall asleep and wake late for the next pass.
 /// A loop too short to split runs on the calling thread without entering the pool, so a
 /// step none of whose loops split is left there: entering would be one hand-over for
 /// nothing (it doubled the 10-robot library step, 76 → 151 µs, and made the 64-robot
@@ -51,7 +54,7 @@ impl Loops {
 /// ```
 pub fn on_thread_pool<R: Send>(loops: Loops, f: impl FnOnce() -> R + Send) -> R {
     match loops {
-        Loops::Split => rayon::scope(|_| f()),
+        Loops::Split => ladybug_geometry::on_pool_awake(f),
         Loops::Inline => f(),
     }
 }

@@ -43,12 +43,14 @@ mod clip;
 mod delaunay;
 mod error;
 mod polygon;
+mod pool;
 mod tolerance;
 mod voronoi;
 
 pub use clip::HalfPlane;
 pub use error::GeometryError;
 pub use polygon::{ConvexPolygon, PolygonView};
+pub use pool::on_pool_awake;
 pub use tolerance::Tolerances;
 pub use voronoi::{
     CellRequest, CellWorkspace, EdgeSource, Route, Triangulation, VoronoiCell, VoronoiPartition,

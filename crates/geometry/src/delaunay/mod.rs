@@ -38,13 +38,13 @@ use crate::{ConvexPolygon, HalfPlane, Point, Vector};
 use predicates::{circumcentre_checked, orient};
 use rayon::prelude::*;
 
-/// Below this many triangles, or outside rayon's pool ([`crate::outside_pool`]), the
-/// per-triangle passes run on the calling thread (a parallel call costs microseconds).
-const PARALLEL_MIN_TRIANGLES: usize = 4096;
+/// Below this many triangles, or outside the pool ([`crate::outside_pool`]), the passes run
+/// on the calling thread (split, they pay from here with [`crate::on_pool_awake`]'s keepers).
+const PARALLEL_MIN_TRIANGLES: usize = 1024;
 
 /// Triangles per parallel task of the per-triangle passes (fixed, so that the work is
 /// split the same way whatever the thread count).
-const TRIANGLES_PER_TASK: usize = 2048;
+const TRIANGLES_PER_TASK: usize = 512;
 
 /// Why the triangulation cannot be used.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -16,8 +16,8 @@ use std::ops::Range;
 pub(super) const SITES_PER_BLOCK: usize = 512;
 
 /// Below this many blocks, or outside rayon's pool ([`crate::outside_pool`]), the cell
-/// pass runs on the calling thread (a parallel call costs microseconds of scheduling).
-pub(super) const PARALLEL_MIN_BLOCKS: usize = 4;
+/// pass runs on the calling thread (split, it pays from here with the workers kept awake).
+pub(super) const PARALLEL_MIN_BLOCKS: usize = 2;
 
 /// What every cell of the Delaunay route is computed from.
 struct MeshCells<'a> {

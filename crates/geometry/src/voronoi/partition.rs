@@ -442,9 +442,9 @@ fn grid_forced() -> bool {
 }
 
 /// Generators from which some pass of a recompute splits among threads: the cell pass,
-/// from `PARALLEL_MIN_BLOCKS` blocks of `SITES_PER_BLOCK` sites (1537 today); the
-/// per-triangle passes split later, from `delaunay`'s `PARALLEL_MIN_TRIANGLES` (4096
-/// triangles, about 2050 generators).
+/// from `PARALLEL_MIN_BLOCKS` blocks of `SITES_PER_BLOCK` sites (513 today); the
+/// per-triangle passes split about there too, from `delaunay`'s `PARALLEL_MIN_TRIANGLES`
+/// (1024 triangles, about 514 generators).
 const ENTER_POOL_MIN_GENERATORS: usize =
     super::from_mesh::SITES_PER_BLOCK * (super::from_mesh::PARALLEL_MIN_BLOCKS - 1) + 1;
 
@@ -461,7 +461,7 @@ fn on_pool<R: Send>(generators: usize, f: impl FnOnce() -> R + Send) -> R {
     // (Not with the grid route forced: the unit tests force it for the calling thread.)
     if generators >= ENTER_POOL_MIN_GENERATORS && rayon::current_num_threads() > 1 && !grid_forced()
     {
-        rayon::scope(|_| f())
+        crate::on_pool_awake(f)
     } else {
         f()
     }

@@ -1,0 +1,145 @@
+//! Entering rayon's pool for a piece of work whose parallel passes alternate with serial
+//! ones (a partition recompute, a simulation step, a whole run), with the other workers
+//! kept awake until it ends.
+
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+
+/// Run `f` on a worker of rayon's current pool, its other workers kept awake until `f`
+/// returns, and return its result; on the calling thread when that already is a worker.
+///
+/// Called from outside the pool, each parallel pass of `f` would queue its work, wake a
+/// worker and sleep until the work is done: two cross-thread wake-ups per pass. Entered
+/// once, the passes split among the workers directly, but a worker with nothing to do
+/// between two passes (while `f` runs a serial part) goes to sleep after a few dozen
+/// microseconds, and on a virtual machine waking it again takes tens of microseconds: a
+/// 1000-robot step of `ladybug run` lost about 100 µs per step so, in its cell pass
+/// alone (`step_phases 1000 200`: the first pass over the cells after the partition took
+/// 0.42 µs per robot-step on two threads where a second pass over the same cells took
+/// 0.32, `docs/performance.md`). So each other worker runs a keeper until `f` returns:
+/// it takes whatever work the pool has ([`rayon::yield_now`]) and between pieces of work
+/// spins (after a while yielding to the operating system on each round, so that a long
+/// serial part does not starve other processes of the core).
+///
+/// Inside the pool (a step of a run that entered already) `f` just runs: the keepers of
+/// the outer call are there, or the caller chose the pool's behaviour itself. On a pool
+/// of one thread nothing is spawned. `f` computes the same bits wherever its passes run
+/// (every parallel result of the workspace is combined in a fixed order). A panic in `f`
+/// stops the keepers and is resumed on the calling thread.
+///
+/// # Example
+/// ```
+/// let sum: u64 = ladybug_geometry::on_pool_awake(|| (1..=10u64).sum());
+/// assert_eq!(sum, 55);
+/// ```
+pub fn on_pool_awake<R: Send>(f: impl FnOnce() -> R + Send) -> R {
+    static KEEPERS: AtomicUsize = AtomicUsize::new(0);
+    on_pool_awake_counted(&KEEPERS, f)
+}
+
+/// [`on_pool_awake`] counting its running keepers in `keepers` (for the tests).
+fn on_pool_awake_counted<R: Send>(keepers: &AtomicUsize, f: impl FnOnce() -> R + Send) -> R {
+    if rayon::current_thread_index().is_some() {
+        return f();
+    }
+    let done = &AtomicBool::new(false);
+    rayon::scope(|s| {
+        let home = rayon::current_thread_index();
+        for _ in 1..rayon::current_num_threads() {
+            s.spawn(move |_| keep_awake(done, home, keepers));
+        }
+        let _stop = StopOnDrop(done);
+        f()
+    })
+}
+
+/// Sets the flag when `f` returns or unwinds, so that no keeper outlives it (and the
+/// scope, which waits for its keepers, cannot hang on a panic).
+struct StopOnDrop<'a>(&'a AtomicBool);
+
+impl Drop for StopOnDrop<'_> {
+    fn drop(&mut self) {
+        self.0.store(true, Ordering::Release);
+    }
+}
+
+/// Idle rounds (each some 64 spin-loop hints, a few microseconds) after which a keeper
+/// also yields to the operating system on every idle round.
+const SPIN_ROUNDS: usize = 256;
+
+/// Keep this worker awake until `done`: run whatever work the pool has, spin when it has
+/// none. Returns at once on the thread that entered (`home`: it may pick its own keeper
+/// up while it waits for a stolen job, and must not spin on itself). `keepers` counts the
+/// running keepers.
+fn keep_awake(done: &AtomicBool, home: Option<usize>, keepers: &AtomicUsize) {
+    if rayon::current_thread_index() == home {
+        return;
+    }
+    keepers.fetch_add(1, Ordering::Relaxed);
+    let mut idle = 0usize;
+    while !done.load(Ordering::Acquire) {
+        if rayon::yield_now() == Some(rayon::Yield::Executed) {
+            idle = 0;
+            continue;
+        }
+        idle += 1;
+        if idle > SPIN_ROUNDS {
+            std::thread::yield_now();
+        } else {
+            for _ in 0..64 {
+                std::hint::spin_loop();
+            }
+        }
+    }
+    keepers.fetch_sub(1, Ordering::Relaxed);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::on_pool_awake_counted;
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    use std::time::{Duration, Instant};
+
+    /// Wait (at most 10 s) until the count satisfies `ok`; whether it does.
+    fn wait_for(count: &AtomicUsize, ok: impl Fn(usize) -> bool) -> bool {
+        let t = Instant::now();
+        while t.elapsed() < Duration::from_secs(10) {
+            if ok(count.load(Ordering::Relaxed)) {
+                return true;
+            }
+            std::thread::sleep(Duration::from_millis(1));
+        }
+        ok(count.load(Ordering::Relaxed))
+    }
+
+    #[test]
+    fn keepers_run_while_f_runs_and_stop_after_it_even_on_a_panic() {
+        // One keeper per other worker of the global pool (none on a one-core machine,
+        // which the first assertion then checks).
+        let keepers = AtomicUsize::new(0);
+        let others = rayon::current_num_threads() - 1;
+        let seen = on_pool_awake_counted(&keepers, || {
+            assert!(
+                rayon::current_thread_index().is_some(),
+                "f runs on a worker"
+            );
+            // Nested: runs on this worker and spawns no keepers of its own.
+            let inner = on_pool_awake_counted(&keepers, rayon::current_thread_index);
+            assert_eq!(inner, rayon::current_thread_index());
+            wait_for(&keepers, |k| k >= others);
+            // Work split while the keepers run is done (by them or here).
+            let total: u64 = rayon::join(|| (1..=100u64).sum::<u64>(), || 1u64).0;
+            assert_eq!(total, 5050);
+            keepers.load(Ordering::Relaxed)
+        });
+        assert_eq!(seen, others, "one keeper per other worker while f runs");
+        assert!(wait_for(&keepers, |k| k == 0), "keepers stop after f");
+        let caught = std::panic::catch_unwind(|| {
+            on_pool_awake_counted(&keepers, || {
+                wait_for(&keepers, |k| k >= others);
+                panic!("inside f")
+            })
+        });
+        assert!(caught.is_err(), "the panic reaches the caller");
+        assert!(wait_for(&keepers, |k| k == 0), "keepers stop after a panic");
+    }
+}
