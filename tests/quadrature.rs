@@ -1064,3 +1064,86 @@ fn for_cell_resolves_only_valid_adaptive_rules() {
         Rule::Cell(_)
     ));
 }
+
+/// The chunked route (`integrate_chunked`, whose batches live in a per-thread buffer reused
+/// from cell to cell) gives the batched route's bits (`integrate_batched`, a fresh batch
+/// per call) for rules that fill one chunk, several chunks, subdivided fans and the
+/// adaptive rule; after a chunked integration stopped on an error (out of budget), and
+/// from inside a chunked integrand (the buffer is then in use: a fresh one is taken), it
+/// still does.
+#[test]
+fn chunked_integration_is_the_batched_one_whatever_the_buffer_saw_before() {
+    use ladybug_quadrature::{PointBatch, integrate_batched, integrate_chunked};
+    let f = |b: &PointBatch, acc: &mut [f64]| {
+        for k in 0..16 {
+            let (x, y) = (b.x[k], b.y[k]);
+            let g = (-((x - 0.3) * (x - 0.3) + (y - 0.6) * (y - 0.6)) / 0.02).exp();
+            acc[0] += b.w[k] * g;
+            acc[1] += b.w[k] * g * x;
+            acc[2] += b.w[k] * g * y;
+        }
+    };
+    let chunks = |bs: &[PointBatch], acc: &mut [f64]| bs.iter().for_each(|b| f(b, acc));
+    let corners: Vec<Point> = (0..6)
+        .map(|k| {
+            let a = std::f64::consts::PI * f64::from(k) / 3.0 + 0.1;
+            Point::new(0.5 + 0.4 * a.cos(), 0.5 + 0.4 * a.sin())
+        })
+        .collect();
+    let hexagon = ConvexPolygon::new(&corners).expect("convex");
+    let square = ConvexPolygon::unit_square();
+    let rules = [
+        Rule::default(),
+        Rule::Triangle { degree: 20 },
+        Rule::Triangle { degree: 30 },
+        Rule::adaptive(1e-10).expect("valid"),
+    ];
+    let bits = |r: Result<_, QuadratureError>, out: [f64; 3]| {
+        r.expect("integrates");
+        out.map(f64::to_bits)
+    };
+    let batched = |cell: &ConvexPolygon, rule: &Rule| {
+        let mut out = [0.0; 3];
+        bits(integrate_batched(cell.view(), rule, &mut out, f), out)
+    };
+    let chunked = |cell: &ConvexPolygon, rule: &Rule| {
+        let mut out = [0.0; 3];
+        bits(integrate_chunked(cell.view(), rule, &mut out, chunks), out)
+    };
+    for cell in [&square, &hexagon] {
+        for rule in &rules {
+            assert_eq!(chunked(cell, rule), batched(cell, rule), "{rule:?}");
+        }
+    }
+    // An adaptive integration out of budget stops part-way, its batches left in the buffer.
+    let starved = Rule::Adaptive {
+        tolerance: 1e-14,
+        max_evaluations: 200,
+    };
+    let mut out = [0.0; 3];
+    let r = integrate_chunked(hexagon.view(), &starved, &mut out, chunks);
+    assert!(
+        matches!(r, Err(QuadratureError::ToleranceNotMet { .. })),
+        "{r:?}"
+    );
+    for rule in &rules {
+        assert_eq!(
+            chunked(&square, rule),
+            batched(&square, rule),
+            "after an error"
+        );
+    }
+    // Nested: the inner integration runs while the outer one holds the buffer.
+    let mut inner = None;
+    let mut outer = [0.0; 3];
+    integrate_chunked(square.view(), &Rule::default(), &mut outer, |bs, acc| {
+        if inner.is_none() {
+            inner = Some(chunked(&hexagon, &Rule::Triangle { degree: 30 }));
+        }
+        chunks(bs, acc);
+    })
+    .expect("integrates");
+    let fresh = batched(&hexagon, &Rule::Triangle { degree: 30 });
+    assert_eq!(inner, Some(fresh), "nested");
+    assert_eq!(outer.map(f64::to_bits), batched(&square, &Rule::default()));
+}

@@ -236,12 +236,12 @@ where
     F: FnMut(&[PointBatch], &mut [f64]),
 {
     let _ = simd;
-    let mut eval = Batched::new(Chunks {
-        f,
-        buf: [PointBatch::empty((Point::origin(), Point::origin())); CHUNK],
-        full: 0,
-    });
-    run(cell, rule, out, &mut eval)
+    // This thread's buffer ([`CHUNK_BUFFER`]; a fresh one if a chunked integrand
+    // integrates in turn).
+    CHUNK_BUFFER.with(|reused| match reused.try_borrow_mut() {
+        Ok(mut buf) => chunked_into(&mut buf, cell, rule, out, f),
+        Err(_) => chunked_into(&mut [EMPTY_BATCH; CHUNK], cell, rule, out, f),
+    })
 }
 
 /// Where the batched route builds its batches and what it does with a full one.
@@ -275,14 +275,14 @@ impl<F: FnMut(&PointBatch, &mut [f64])> Sink for EachBatch<F> {
 }
 
 /// Up to [`CHUNK`] batches per call.
-struct Chunks<F> {
+struct Chunks<'b, F> {
     f: F,
-    buf: [PointBatch; CHUNK],
+    buf: &'b mut [PointBatch; CHUNK],
     /// Committed batches in `buf`.
     full: usize,
 }
 
-impl<F: FnMut(&[PointBatch], &mut [f64])> Sink for Chunks<F> {
+impl<F: FnMut(&[PointBatch], &mut [f64])> Sink for Chunks<'_, F> {
     #[inline(always)]
     fn current(&mut self) -> &mut PointBatch {
         &mut self.buf[self.full]
@@ -504,4 +504,44 @@ impl<K: Sink> Integrand for Batched<K> {
     fn finish(&mut self, out: &mut [f64]) {
         self.sink.flush(out);
     }
+}
+
+/// A batch with no points, at the origin.
+const EMPTY_BATCH: PointBatch = PointBatch {
+    len: 0,
+    x: [0.0; BATCH],
+    y: [0.0; BATCH],
+    w: [0.0; BATCH],
+    bounds: (Point::new(0.0, 0.0), Point::new(0.0, 0.0)),
+};
+
+thread_local! {
+    /// Each thread's chunk of batches for [`integrate_chunked_at`], reused from cell to
+    /// cell: a fresh one per cell was 3.4 KB to zero each time, 2–4% of a 1000-robot
+    /// `ladybug run` step (`perf record`). Nothing in it is read before it is written (a
+    /// batch's lanes are filled or padded, and its bounds set, before it is handed over).
+    static CHUNK_BUFFER: std::cell::RefCell<[PointBatch; CHUNK]> =
+        const { std::cell::RefCell::new([EMPTY_BATCH; CHUNK]) };
+}
+
+/// [`integrate_chunked_at`] with the batches in `buf`, emptied first (no integration
+/// leaves one filled today: every error is raised before a point is added or after the
+/// batches are handed over; emptied so that one added later cannot leak into the next
+/// cell).
+#[inline(always)]
+fn chunked_into<F>(
+    buf: &mut [PointBatch; CHUNK],
+    cell: PolygonView<'_>,
+    rule: &Rule,
+    out: &mut [f64],
+    f: F,
+) -> Result<Report, QuadratureError>
+where
+    F: FnMut(&[PointBatch], &mut [f64]),
+{
+    for b in buf.iter_mut() {
+        b.len = 0;
+    }
+    let mut eval = Batched::new(Chunks { f, buf, full: 0 });
+    run(cell, rule, out, &mut eval)
 }

@@ -43,31 +43,31 @@ impl CellShape {
     /// The shape of the convex cell with vertices `v` (counter-clockwise, at least 3).
     pub(crate) fn of(v: &[Point]) -> Self {
         let o = v[0];
-        let (mut x_max, mut size2, mut area2, mut cross_sum, mut radius2, mut mean_square) =
-            (0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64);
-        for p in v {
-            x_max = x_max.max(p.x.abs()).max(p.y.abs());
-            size2 = size2.max((p - o).norm_squared());
-        }
+        let (mut size2, mut area2, mut cross_sum, mut radius2, mut sides) =
+            (0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64);
+        // Each |v_k − v_0| once (`norm()` is `norm_squared().sqrt()`), and max(s)/36 for
+        // max(s/36) (rounding is monotone): the same bits with fewer roots and divisions.
+        let (mut e1, mut n1) = (v[1] - o, (v[1] - o).norm_squared());
+        let mut r1 = n1.sqrt();
         for k in 1..v.len() - 1 {
-            let (e1, e2) = (v[k] - o, v[k + 1] - o);
+            let e2 = v[k + 1] - o;
             area2 += e1.x * e2.y - e1.y * e2.x;
-            cross_sum += e1.norm() * e2.norm();
-            let c = (e1 + e2) / 3.0;
-            radius2 = radius2
-                .max(c.norm_squared())
-                .max((e1 - c).norm_squared())
-                .max((e2 - c).norm_squared());
-            let sides = e1.norm_squared() + e2.norm_squared() + (e2 - e1).norm_squared();
-            mean_square = mean_square.max(sides / 36.0);
+            let (n2, c) = (e2.norm_squared(), (e1 + e2) / 3.0);
+            cross_sum += r1 * n2.sqrt();
+            let m = c.norm_squared().max((e1 - c).norm_squared());
+            radius2 = radius2.max(m).max((e2 - c).norm_squared());
+            sides = sides.max(n1 + n2 + (e2 - e1).norm_squared());
+            (size2, e1, n1, r1) = (size2.max(n1).max(n2), e2, n2, n2.sqrt());
         }
+        let abs_max = |m: f64, p: &Point| m.max(p.x.abs()).max(p.y.abs());
+        let x_max = v.iter().fold(0.0f64, abs_max);
         Self {
             x_max,
             size: size2.sqrt(),
             area: 0.5 * area2,
             cross_sum,
             radius: radius2.sqrt(),
-            mean_square,
+            mean_square: sides / 36.0,
             triangles: v.len() - 2,
         }
     }
