@@ -236,12 +236,12 @@ where
     F: FnMut(&[PointBatch], &mut [f64]),
 {
     let _ = simd;
-    // This thread's buffer ([`CHUNK_BUFFER`]; a fresh one if a chunked integrand
-    // integrates in turn).
-    CHUNK_BUFFER.with(|reused| match reused.try_borrow_mut() {
-        Ok(mut buf) => chunked_into(&mut buf, cell, rule, out, f),
-        Err(_) => chunked_into(&mut [EMPTY_BATCH; CHUNK], cell, rule, out, f),
-    })
+    // This thread's buffer ([`take_chunk_buffer`]: the integration stays in this
+    // function, compiled at the caller's SIMD level), put back after.
+    let mut buf = take_chunk_buffer();
+    let r = chunked_into(&mut buf, cell, rule, out, f);
+    CHUNK_BUFFER.with(|c| c.set(Some(buf)));
+    r
 }
 
 /// Where the batched route builds its batches and what it does with a full one.
@@ -520,8 +520,20 @@ thread_local! {
     /// cell: a fresh one per cell was 3.4 KB to zero each time, 2–4% of a 1000-robot
     /// `ladybug run` step (`perf record`). Nothing in it is read before it is written (a
     /// batch's lanes are filled or padded, and its bounds set, before it is handed over).
-    static CHUNK_BUFFER: std::cell::RefCell<[PointBatch; CHUNK]> =
-        const { std::cell::RefCell::new([EMPTY_BATCH; CHUNK]) };
+    /// (Borrowed in a closure instead, `LocalKey::with`, the integration ran inside that
+    /// closure, outside the dispatched function, at the baseline SIMD level: the 1000-robot
+    /// step 15% slower on one thread.)
+    static CHUNK_BUFFER: std::cell::Cell<Option<Box<[PointBatch; CHUNK]>>> =
+        const { std::cell::Cell::new(None) };
+}
+
+/// This thread's [`CHUNK_BUFFER`], taken out (a pointer's move), or a fresh one on the
+/// thread's first call and inside a chunked integrand (the outer call holds it).
+#[inline(always)]
+fn take_chunk_buffer() -> Box<[PointBatch; CHUNK]> {
+    CHUNK_BUFFER
+        .with(std::cell::Cell::take)
+        .unwrap_or_else(|| Box::new([EMPTY_BATCH; CHUNK]))
 }
 
 /// [`integrate_chunked_at`] with the batches in `buf`, emptied first (no integration
