@@ -32,12 +32,29 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 /// assert_eq!(sum, 55);
 /// ```
 pub fn on_pool_awake<R: Send>(f: impl FnOnce() -> R + Send) -> R {
-    static KEEPERS: AtomicUsize = AtomicUsize::new(0);
-    on_pool_awake_counted(&KEEPERS, f)
+    static COUNTS: Counts = Counts::new();
+    on_pool_awake_counted(&COUNTS, f)
 }
 
-/// [`on_pool_awake`] counting its running keepers in `keepers` (for the tests).
-fn on_pool_awake_counted<R: Send>(keepers: &AtomicUsize, f: impl FnOnce() -> R + Send) -> R {
+/// What the keepers of [`on_pool_awake`] count (for the tests).
+struct Counts {
+    /// Keepers running now.
+    keepers: AtomicUsize,
+    /// Idle rounds on which a keeper yielded to the operating system.
+    os_yields: AtomicUsize,
+}
+
+impl Counts {
+    const fn new() -> Self {
+        Self {
+            keepers: AtomicUsize::new(0),
+            os_yields: AtomicUsize::new(0),
+        }
+    }
+}
+
+/// [`on_pool_awake`] with its keepers counting in `counts`.
+fn on_pool_awake_counted<R: Send>(counts: &Counts, f: impl FnOnce() -> R + Send) -> R {
     if rayon::current_thread_index().is_some() {
         return f();
     }
@@ -45,7 +62,7 @@ fn on_pool_awake_counted<R: Send>(keepers: &AtomicUsize, f: impl FnOnce() -> R +
     rayon::scope(|s| {
         let home = rayon::current_thread_index();
         for _ in 1..rayon::current_num_threads() {
-            s.spawn(move |_| keep_awake(done, home, keepers));
+            s.spawn(move |_| keep_awake(done, home, counts));
         }
         let _stop = StopOnDrop(done);
         f()
@@ -68,13 +85,12 @@ const SPIN_ROUNDS: usize = 256;
 
 /// Keep this worker awake until `done`: run whatever work the pool has, spin when it has
 /// none. Returns at once on the thread that entered (`home`: it may pick its own keeper
-/// up while it waits for a stolen job, and must not spin on itself). `keepers` counts the
-/// running keepers.
-fn keep_awake(done: &AtomicBool, home: Option<usize>, keepers: &AtomicUsize) {
+/// up while it waits for a stolen job, and must not spin on itself).
+fn keep_awake(done: &AtomicBool, home: Option<usize>, counts: &Counts) {
     if rayon::current_thread_index() == home {
         return;
     }
-    keepers.fetch_add(1, Ordering::Relaxed);
+    counts.keepers.fetch_add(1, Ordering::Relaxed);
     let mut idle = 0usize;
     while !done.load(Ordering::Acquire) {
         if rayon::yield_now() == Some(rayon::Yield::Executed) {
@@ -83,6 +99,7 @@ fn keep_awake(done: &AtomicBool, home: Option<usize>, keepers: &AtomicUsize) {
         }
         idle += 1;
         if idle > SPIN_ROUNDS {
+            counts.os_yields.fetch_add(1, Ordering::Relaxed);
             std::thread::yield_now();
         } else {
             for _ in 0..64 {
@@ -90,14 +107,19 @@ fn keep_awake(done: &AtomicBool, home: Option<usize>, keepers: &AtomicUsize) {
             }
         }
     }
-    keepers.fetch_sub(1, Ordering::Relaxed);
+    counts.keepers.fetch_sub(1, Ordering::Relaxed);
 }
 
 #[cfg(test)]
 mod tests {
-    use super::on_pool_awake_counted;
+    use super::{Counts, SPIN_ROUNDS, on_pool_awake_counted};
     use std::sync::atomic::{AtomicUsize, Ordering};
     use std::time::{Duration, Instant};
+
+    /// The two tests one at a time: each waits inside `f` for its keepers, and run at
+    /// once on the same pool, one test's `f` can be taken up by the other's keeper (as
+    /// any pool work can), which then cannot return to keep its own test's `f` company.
+    static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
 
     /// Wait (at most 10 s) until the count satisfies `ok`; whether it does.
     fn wait_for(count: &AtomicUsize, ok: impl Fn(usize) -> bool) -> bool {
@@ -113,33 +135,59 @@ mod tests {
 
     #[test]
     fn keepers_run_while_f_runs_and_stop_after_it_even_on_a_panic() {
+        let _one = ONE_AT_A_TIME
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner);
         // One keeper per other worker of the global pool (none on a one-core machine,
         // which the first assertion then checks).
-        let keepers = AtomicUsize::new(0);
+        let counts = Counts::new();
+        let keepers = &counts.keepers;
         let others = rayon::current_num_threads() - 1;
-        let seen = on_pool_awake_counted(&keepers, || {
+        let seen = on_pool_awake_counted(&counts, || {
             assert!(
                 rayon::current_thread_index().is_some(),
                 "f runs on a worker"
             );
             // Nested: runs on this worker and spawns no keepers of its own.
-            let inner = on_pool_awake_counted(&keepers, rayon::current_thread_index);
+            let inner = on_pool_awake_counted(&counts, rayon::current_thread_index);
             assert_eq!(inner, rayon::current_thread_index());
-            wait_for(&keepers, |k| k >= others);
+            wait_for(keepers, |k| k >= others);
             // Work split while the keepers run is done (by them or here).
             let total: u64 = rayon::join(|| (1..=100u64).sum::<u64>(), || 1u64).0;
             assert_eq!(total, 5050);
             keepers.load(Ordering::Relaxed)
         });
         assert_eq!(seen, others, "one keeper per other worker while f runs");
-        assert!(wait_for(&keepers, |k| k == 0), "keepers stop after f");
+        assert!(wait_for(keepers, |k| k == 0), "keepers stop after f");
         let caught = std::panic::catch_unwind(|| {
-            on_pool_awake_counted(&keepers, || {
-                wait_for(&keepers, |k| k >= others);
+            on_pool_awake_counted(&counts, || {
+                wait_for(keepers, |k| k >= others);
                 panic!("inside f")
             })
         });
         assert!(caught.is_err(), "the panic reaches the caller");
-        assert!(wait_for(&keepers, |k| k == 0), "keepers stop after a panic");
+        assert!(wait_for(keepers, |k| k == 0), "keepers stop after a panic");
+    }
+
+    /// A keeper with nothing to do spins for `SPIN_ROUNDS` rounds and then yields to the
+    /// operating system on every idle round (so that a long serial part does not starve
+    /// other processes): over a serial part of `f`, the yields run into the thousands,
+    /// where the spin phase alone would allow at most `SPIN_ROUNDS` per keeper.
+    #[test]
+    fn an_idle_keeper_yields_to_the_operating_system() {
+        let others = rayon::current_num_threads() - 1;
+        if others == 0 {
+            return; // no keepers on a pool of one thread (the test above checks that)
+        }
+        let _one = ONE_AT_A_TIME
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner);
+        let counts = Counts::new();
+        let yields = on_pool_awake_counted(&counts, || {
+            wait_for(&counts.keepers, |k| k >= others);
+            wait_for(&counts.os_yields, |y| y > 4 * SPIN_ROUNDS * others);
+            counts.os_yields.load(Ordering::Relaxed)
+        });
+        assert!(yields > 4 * SPIN_ROUNDS * others, "{yields} yields");
     }
 }
