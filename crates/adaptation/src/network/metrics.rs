@@ -80,7 +80,7 @@ impl<S: SensoryFunction> AdaptiveSimulation<S> {
                     q += d * d / this.sys.gains.gain()[j];
                     e2 += d * d;
                 }
-                (q, e2, l.lambda_matrix().symmetric_eigenvalues().min())
+                (q, e2, smallest_eigenvalue(&l))
             })
             .collect();
         let mut lyapunov = cost;
@@ -100,5 +100,102 @@ impl<S: SensoryFunction> AdaptiveSimulation<S> {
             mean_parameter_error: param_err / n as f64,
             pe_eigenvalues: pe,
         })
+    }
+}
+
+/// `mineig Λ_i` (eq. 34): nalgebra's symmetric eigenvalues (Householder tridiagonalisation,
+/// then implicit QR sweeps), for the paper's `m = 10` on a stack matrix of fixed size.
+/// The same operations in the same order as on the heap matrix of
+/// [`crate::LearnerView::lambda_matrix`] (the dimension is a type parameter of one generic
+/// implementation; Rust never reorders or fuses floating-point operations), so the same
+/// bits (`fixed_size_eigenvalues_are_the_dynamic_ones`), without the heap matrices and
+/// the per-operation allocations the dynamic route makes (the records' eigenvalues were
+/// 6% of the instructions of a 1000-robot `ladybug run adaptive-ladybug`, callgrind).
+fn smallest_eigenvalue(l: &crate::LearnerView<'_>) -> f64 {
+    const M: usize = crate::learner::PAPER_M;
+    if l.a_hat.len() == M {
+        nalgebra::SMatrix::<f64, M, M>::from_fn(|j, c| l.lambda(j, c))
+            .symmetric_eigenvalues()
+            .min()
+    } else {
+        l.lambda_matrix().symmetric_eigenvalues().min()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::LearnerView;
+    use crate::learner::PAPER_M;
+    use crate::robot::packed_len;
+
+    /// A `Λ_i` as the learner builds it (eq. 19): a sum of weighted rank-one `K Kᵀ`
+    /// (Gaussian-bump rows, so nearly singular, as early in a run) plus, for some, a
+    /// spread term; entries from a seeded xorshift.
+    fn lambda(m: usize, seed: u64, rank: usize) -> Vec<f64> {
+        let mut s = seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) | 1;
+        let mut next = || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            (s >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut full = vec![0.0; m * m];
+        for _ in 0..rank {
+            let (w, centre) = (next(), next() * m as f64);
+            let k: Vec<f64> = (0..m)
+                .map(|j| (-(j as f64 - centre).powi(2) / (1.0 + 4.0 * next())).exp())
+                .collect();
+            for j in 0..m {
+                for c in 0..m {
+                    full[j * m + c] += w * k[j] * k[c];
+                }
+            }
+        }
+        let mut packed = Vec::with_capacity(packed_len(m));
+        for j in 0..m {
+            for c in j..m {
+                packed.push(full[j * m + c]);
+            }
+        }
+        packed
+    }
+
+    /// The fixed-size route against the dynamic one it replaces: every eigenvalue's bits
+    /// (not only the smallest), over ranks 1 to 30 (singular to full) and 200 seeds.
+    #[test]
+    fn fixed_size_eigenvalues_are_the_dynamic_ones() {
+        const M: usize = PAPER_M;
+        let (a_hat, small) = ([1.0; M], [0.0; M]);
+        for seed in 0..200u64 {
+            let rank = 1 + (seed as usize % 30);
+            let big = lambda(M, seed, rank);
+            let l = LearnerView {
+                a_hat: &a_hat,
+                big_lambda: &big,
+                small_lambda: &small,
+            };
+            let dynamic = l.lambda_matrix().symmetric_eigenvalues();
+            let fixed = nalgebra::SMatrix::<f64, M, M>::from_fn(|j, c| l.lambda(j, c))
+                .symmetric_eigenvalues();
+            for (d, f) in dynamic.iter().zip(fixed.iter()) {
+                assert_eq!(d.to_bits(), f.to_bits(), "seed {seed}, rank {rank}");
+            }
+            assert_eq!(
+                super::smallest_eigenvalue(&l).to_bits(),
+                dynamic.min().to_bits()
+            );
+        }
+        // Another m takes the dynamic route itself.
+        let big = lambda(7, 3, 4);
+        let (a7, s7) = ([1.0; 7], [0.0; 7]);
+        let l = LearnerView {
+            a_hat: &a7,
+            big_lambda: &big,
+            small_lambda: &s7,
+        };
+        assert_eq!(
+            super::smallest_eigenvalue(&l).to_bits(),
+            l.lambda_matrix().symmetric_eigenvalues().min().to_bits()
+        );
     }
 }
