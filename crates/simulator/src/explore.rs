@@ -2,9 +2,14 @@
 //! grid; a square counts as visited by robot i when i's path passes through it.
 
 use ladybug_geometry::{ConvexPolygon, Point};
+use rayon::prelude::*;
 
 /// Grid resolution per side.
 pub const EXPLORE_GRID: usize = 50;
+
+/// From this many robots [`Explored::add_steps`] splits them among the pool's threads
+/// (a robot's step marks a few squares, tens of nanoseconds; 256 robots a task at least).
+const PARALLEL_MIN_ROBOTS: usize = 512;
 
 /// Squares of the grid, one bit each.
 const SQUARES: usize = EXPLORE_GRID * EXPLORE_GRID;
@@ -53,35 +58,104 @@ impl Explored {
             counts: vec![0; start.len()],
         };
         for (i, &p) in start.iter().enumerate() {
-            let c = e.index(p);
-            e.mark(i, c.0, c.1);
+            e.add_segment(i, p, p);
         }
         e
     }
 
+    /// Mark every square the segment `a → b` of robot `robot`'s path passes through
+    /// (grid traversal of Amanatides and Woo: exact for a straight segment).
+    pub fn add_segment(&mut self, robot: usize, a: Point, b: Point) {
+        let grid = Grid {
+            origin: self.origin,
+            cell: self.cell,
+            in_region: &self.in_region,
+        };
+        let visited = &mut self.visited[robot * WORDS..(robot + 1) * WORDS];
+        grid.walk(visited, &mut self.counts[robot], a, b);
+    }
+
+    /// [`Explored::add_segment`] for every robot, `from[i] → to[i]` for robot `i`. Each
+    /// robot's squares and count are its own, so the robots go in parallel (from
+    /// [`PARALLEL_MIN_ROBOTS`], on the calling thread's pool) with the same result as one
+    /// by one: one by one, this pass ran on one thread while the other idled (1.9% of the
+    /// samples of a 2-thread `ladybug run nonadaptive-ladybug --robots 1000`).
+    ///
+    /// # Panics
+    /// If `from` and `to` do not both have one point per robot.
+    pub fn add_steps(&mut self, from: &[Point], to: &[Point]) {
+        let n = self.counts.len();
+        assert!(from.len() == n && to.len() == n, "one point per robot");
+        let grid = Grid {
+            origin: self.origin,
+            cell: self.cell,
+            in_region: &self.in_region,
+        };
+        let walk = |((visited, count), (a, b)): ((&mut [u64], &mut usize), (&Point, &Point))| {
+            grid.walk(visited, count, *a, *b);
+        };
+        if n < PARALLEL_MIN_ROBOTS {
+            self.visited
+                .chunks_exact_mut(WORDS)
+                .zip(&mut self.counts)
+                .zip(from.iter().zip(to))
+                .for_each(walk);
+        } else {
+            self.visited
+                .par_chunks_exact_mut(WORDS)
+                .zip(self.counts.par_iter_mut())
+                .zip(from.par_iter().zip(to))
+                .with_min_len(PARALLEL_MIN_ROBOTS / 2)
+                .for_each(walk);
+        }
+    }
+
+    /// Fraction of Q's squares robot i has visited.
+    pub fn fraction(&self, robot: usize) -> f64 {
+        self.counts[robot] as f64 / self.region_cells as f64
+    }
+
+    /// `min_i` of [`Explored::fraction`].
+    pub fn min_fraction(&self) -> f64 {
+        (0..self.counts.len())
+            .map(|i| self.fraction(i))
+            .fold(f64::INFINITY, f64::min)
+    }
+}
+
+/// The grid's geometry, shared by every robot's walk.
+#[derive(Clone, Copy)]
+struct Grid<'a> {
+    origin: Point,
+    cell: (f64, f64),
+    in_region: &'a [bool],
+}
+
+impl Grid<'_> {
     fn index(&self, p: Point) -> (usize, usize) {
         let fx = ((p.x - self.origin.x) / self.cell.0).floor().max(0.0) as usize;
         let fy = ((p.y - self.origin.y) / self.cell.1).floor().max(0.0) as usize;
         (fx.min(EXPLORE_GRID - 1), fy.min(EXPLORE_GRID - 1))
     }
 
-    fn mark(&mut self, robot: usize, i: usize, j: usize) {
+    /// Mark square `(i, j)` in one robot's `visited` words, counting it if it is new and
+    /// in Q.
+    fn mark(&self, visited: &mut [u64], count: &mut usize, i: usize, j: usize) {
         let k = j * EXPLORE_GRID + i;
-        let (word, bit) = (robot * WORDS + k / 64, 1u64 << (k % 64));
-        if self.visited[word] & bit == 0 {
-            self.visited[word] |= bit;
+        let (word, bit) = (k / 64, 1u64 << (k % 64));
+        if visited[word] & bit == 0 {
+            visited[word] |= bit;
             if self.in_region[k] {
-                self.counts[robot] += 1;
+                *count += 1;
             }
         }
     }
 
-    /// Mark every square the segment `a → b` of robot `robot`'s path passes through
-    /// (grid traversal of Amanatides and Woo: exact for a straight segment).
-    pub fn add_segment(&mut self, robot: usize, a: Point, b: Point) {
+    /// One robot's segment `a → b` (Amanatides and Woo), into its own words and count.
+    fn walk(&self, visited: &mut [u64], count: &mut usize, a: Point, b: Point) {
         let (mut i, mut j) = self.index(a);
         let (ie, je) = self.index(b);
-        self.mark(robot, i, j);
+        self.mark(visited, count, i, j);
         let d = b - a;
         let step_i: isize = if d.x > 0.0 { 1 } else { -1 };
         let step_j: isize = if d.y > 0.0 { 1 } else { -1 };
@@ -128,21 +202,9 @@ impl Explored {
                 j = (j as isize + step_j).clamp(0, EXPLORE_GRID as isize - 1) as usize;
                 t_y += dt_y;
             }
-            self.mark(robot, i, j);
+            self.mark(visited, count, i, j);
         }
-        self.mark(robot, ie, je);
-    }
-
-    /// Fraction of Q's squares robot i has visited.
-    pub fn fraction(&self, robot: usize) -> f64 {
-        self.counts[robot] as f64 / self.region_cells as f64
-    }
-
-    /// `min_i` of [`Explored::fraction`].
-    pub fn min_fraction(&self) -> f64 {
-        (0..self.counts.len())
-            .map(|i| self.fraction(i))
-            .fold(f64::INFINITY, f64::min)
+        self.mark(visited, count, ie, je);
     }
 }
 
@@ -176,5 +238,44 @@ mod tests {
         let mut e = Explored::new(&unit(), &[Point::new(0.01, 0.01)]);
         e.add_segment(0, Point::new(0.01, 0.01), Point::new(0.07, 0.03));
         assert_eq!(e.counts[0], 5);
+    }
+
+    /// All robots' steps at once, split among two threads, against one `add_segment` per
+    /// robot: the same squares and counts (2000 robots, past the parallel threshold;
+    /// steps from a seeded xorshift, some long enough to cross many squares, some
+    /// leaving the square to be clamped at its edge).
+    #[test]
+    fn all_robots_at_once_are_the_robots_one_by_one() {
+        let n = 2000;
+        assert!(n >= 2 * PARALLEL_MIN_ROBOTS);
+        let mut s = 0x2545_f491_4f6c_dd1du64;
+        let mut next = || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            (s >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut at: Vec<Point> = (0..n).map(|_| Point::new(next(), next())).collect();
+        let (mut together, mut alone) = (Explored::new(&unit(), &at), Explored::new(&unit(), &at));
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(2)
+            .build()
+            .expect("a pool");
+        for round in 0..20 {
+            let reach = if round % 5 == 0 { 0.5 } else { 0.02 };
+            let to: Vec<Point> = at
+                .iter()
+                .map(|p| Point::new(p.x + reach * (next() - 0.45), p.y + reach * (next() - 0.45)))
+                .collect();
+            pool.install(|| together.add_steps(&at, &to));
+            for (i, (a, b)) in at.iter().zip(&to).enumerate() {
+                alone.add_segment(i, *a, *b);
+            }
+            at = to;
+        }
+        assert_eq!(together.counts, alone.counts);
+        assert_eq!(together.visited, alone.visited);
+        // Not a trivial agreement: the long steps crossed many squares.
+        assert!(together.counts.iter().sum::<usize>() > 10 * n);
     }
 }

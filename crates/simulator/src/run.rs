@@ -200,9 +200,7 @@ fn drive(
     for k in 1..=steps {
         sim.step().map_err(|e| fail(sim, e))?;
         sim.positions_into(&mut now);
-        for (i, (a, b)) in prev.iter().zip(&now).enumerate() {
-            explored.add_segment(i, *a, *b);
-        }
+        explored.add_steps(&prev, &now);
         std::mem::swap(&mut prev, &mut now);
         if k % every == 0 || k == steps {
             record(sim, explored, &prev, options)?;
