@@ -4,6 +4,7 @@ use crate::error::{CliError, InternalError};
 use crate::figures::{Figure, Formats};
 use ladybug_geometry::Point;
 use ladybug_simulator::{Record, RunOutput};
+use rayon::prelude::*;
 use serde::Serialize;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
@@ -79,7 +80,12 @@ pub struct TrajectoryWriter {
     file: BufWriter<NamedTempFile>,
     /// The first write error, reported by `finish` (the run's callback cannot fail).
     error: Option<std::io::Error>,
+    /// One record's rows, formatted a run of [`ROWS_PER_TASK`] per buffer.
+    buffers: Vec<Vec<u8>>,
 }
+
+/// Rows of `trajectories.csv` formatted per parallel task (some 100 ns each).
+const ROWS_PER_TASK: usize = 256;
 
 impl TrajectoryWriter {
     /// A writer for `path`, with the header written.
@@ -92,6 +98,7 @@ impl TrajectoryWriter {
             path: path.to_path_buf(),
             file: BufWriter::with_capacity(1 << 16, tmp),
             error: None,
+            buffers: Vec::new(),
         };
         w.keep(|f| f.write_all(b"time,robot,x,y\n"));
         Ok(w)
@@ -105,14 +112,44 @@ impl TrajectoryWriter {
         }
     }
 
-    /// One record's lines: `time, robot, x, y` for every robot.
+    /// One record's lines: `time, robot, x, y` for every robot. The record's time is
+    /// formatted once; from [`ROWS_PER_TASK`] robots on, runs of that many rows are
+    /// formatted in parallel (each into its own reused buffer) and written in robot order,
+    /// the same bytes: one row after another, the formatting (`f64`'s shortest
+    /// round-trip digits) ran on one thread while the other idled, 1–2% of a 2-thread
+    /// `ladybug run nonadaptive-ladybug --robots 1000` (`perf record`).
     pub fn record(&mut self, record: &Record, positions: &[Point]) {
-        self.keep(|f| {
-            for (i, p) in positions.iter().enumerate() {
-                writeln!(f, "{},{},{},{}", record.time, i, p.x, p.y)?;
+        let time = record.time.to_string();
+        let rows = |first: usize, ps: &[Point], out: &mut Vec<u8>| -> std::io::Result<()> {
+            for (k, p) in ps.iter().enumerate() {
+                writeln!(out, "{time},{},{},{}", first + k, p.x, p.y)?;
             }
             Ok(())
+        };
+        if positions.len() < 2 * ROWS_PER_TASK {
+            let mut out = std::mem::take(&mut self.buffers).pop().unwrap_or_default();
+            out.clear();
+            let written = rows(0, positions, &mut out);
+            self.keep(|f| written.and_then(|()| f.write_all(&out)));
+            self.buffers = vec![out];
+            return;
+        }
+        let runs = positions.len().div_ceil(ROWS_PER_TASK);
+        self.buffers.resize_with(runs, Vec::new);
+        let written: std::io::Result<()> = self.buffers[..runs]
+            .par_iter_mut()
+            .zip(positions.par_chunks(ROWS_PER_TASK))
+            .enumerate()
+            .try_for_each(|(c, (out, ps))| {
+                out.clear();
+                rows(c * ROWS_PER_TASK, ps, out)
+            });
+        let buffers = std::mem::take(&mut self.buffers);
+        self.keep(|f| {
+            written?;
+            buffers[..runs].iter().try_for_each(|b| f.write_all(b))
         });
+        self.buffers = buffers;
     }
 
     /// Flush and rename into place.
@@ -224,4 +261,63 @@ impl RunSummary {
 /// [`InternalError::Serialize`].
 pub fn to_json<T: Serialize>(v: &T) -> Result<String, CliError> {
     serde_json::to_string_pretty(v).map_err(|e| InternalError::Serialize(e).into())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{ROWS_PER_TASK, TrajectoryWriter};
+    use ladybug_geometry::Point;
+    use ladybug_simulator::Record;
+
+    fn record(time: f64) -> Record {
+        Record {
+            time,
+            cost: 1.0,
+            lyapunov: None,
+            mean_true_error: 0.0,
+            mean_estimated_error: None,
+            min_pe_eigenvalue: None,
+            pe_robots: None,
+            mean_parameter_error: None,
+            min_explored_fraction: 0.0,
+        }
+    }
+
+    /// The file against its definition, row by row (`time,robot,x,y`, `f64`'s `Display`):
+    /// records of a few robots (one buffer), of exactly two runs and of a ragged count
+    /// past them (runs formatted on two threads), times and coordinates with many digits,
+    /// exponents' worth of smallness and negative zero.
+    #[test]
+    fn trajectories_are_the_rows_one_by_one() {
+        let dir = tempfile::tempdir().expect("a temporary directory");
+        let path = dir.path().join("trajectories.csv");
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(2)
+            .build()
+            .expect("a pool");
+        let mut want = String::from("time,robot,x,y\n");
+        let mut w = TrajectoryWriter::create(&path).expect("created");
+        for (k, n) in [3, 2 * ROWS_PER_TASK, 5 * ROWS_PER_TASK + 17, 7]
+            .into_iter()
+            .enumerate()
+        {
+            let time = 0.1 * k as f64 + 1e-17;
+            let at: Vec<Point> = (0..n)
+                .map(|i| {
+                    let i = i as f64;
+                    Point::new(
+                        (i * 0.618_033_988_749_894_9).fract(),
+                        if i == 0.0 { -0.0 } else { 1e-300 * i },
+                    )
+                })
+                .collect();
+            pool.install(|| w.record(&record(time), &at));
+            for (i, p) in at.iter().enumerate() {
+                want.push_str(&format!("{},{},{},{}\n", time, i, p.x, p.y));
+            }
+        }
+        w.finish().expect("finished");
+        let got = std::fs::read_to_string(&path).expect("read back");
+        assert_eq!(got, want);
+    }
 }

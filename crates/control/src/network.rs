@@ -317,9 +317,9 @@ pub fn positions_in_region(
 }
 
 /// Below this many robots the O(n) bookkeeping passes (positions from the state, the
-/// projection back onto Q) run on the calling thread: a parallel call costs a few
-/// microseconds of scheduling, more than such a pass.
-const PARALLEL_MIN_ROBOTS: usize = 8192;
+/// projection back onto Q: some 200 instructions a robot) run on the calling thread; from
+/// it, splitting in a step (its workers kept awake) costs less than it saves.
+const PARALLEL_MIN_ROBOTS: usize = 512;
 
 /// A validated non-adaptive run: the network, its stepper and its state. Set one up with
 /// [`NonAdaptiveSimulation::builder`].
