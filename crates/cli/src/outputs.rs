@@ -81,8 +81,15 @@ pub struct TrajectoryWriter {
     /// The first write error, reported by `finish` (the run's callback cannot fail).
     error: Option<std::io::Error>,
     /// One record's rows, formatted a run of [`ROWS_PER_TASK`] per buffer.
-    buffers: Vec<Vec<u8>>,
+    buffers: Vec<Run>,
 }
+
+/// One run's formatted rows. Aligned to 128 bytes (two cache lines) so that two tasks
+/// appending to neighbouring buffers do not share the line their lengths are in (false
+/// sharing, as measured on the partition's cell blocks, `voronoi/block.rs`).
+#[derive(Default)]
+#[repr(align(128))]
+struct Run(Vec<u8>);
 
 /// Rows of `trajectories.csv` formatted per parallel task (some 100 ns each).
 const ROWS_PER_TASK: usize = 256;
@@ -128,26 +135,26 @@ impl TrajectoryWriter {
         };
         if positions.len() < 2 * ROWS_PER_TASK {
             let mut out = std::mem::take(&mut self.buffers).pop().unwrap_or_default();
-            out.clear();
-            let written = rows(0, positions, &mut out);
-            self.keep(|f| written.and_then(|()| f.write_all(&out)));
+            out.0.clear();
+            let written = rows(0, positions, &mut out.0);
+            self.keep(|f| written.and_then(|()| f.write_all(&out.0)));
             self.buffers = vec![out];
             return;
         }
         let runs = positions.len().div_ceil(ROWS_PER_TASK);
-        self.buffers.resize_with(runs, Vec::new);
+        self.buffers.resize_with(runs, Run::default);
         let written: std::io::Result<()> = self.buffers[..runs]
             .par_iter_mut()
             .zip(positions.par_chunks(ROWS_PER_TASK))
             .enumerate()
             .try_for_each(|(c, (out, ps))| {
-                out.clear();
-                rows(c * ROWS_PER_TASK, ps, out)
+                out.0.clear();
+                rows(c * ROWS_PER_TASK, ps, &mut out.0)
             });
         let buffers = std::mem::take(&mut self.buffers);
         self.keep(|f| {
             written?;
-            buffers[..runs].iter().try_for_each(|b| f.write_all(b))
+            buffers[..runs].iter().try_for_each(|b| f.write_all(&b.0))
         });
         self.buffers = buffers;
     }
