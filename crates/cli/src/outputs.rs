@@ -147,6 +147,7 @@ impl TrajectoryWriter {
             .par_iter_mut()
             .zip(positions.par_chunks(ROWS_PER_TASK))
             .enumerate()
+            .with_min_len(ladybug_geometry::min_items_per_task(1))
             .try_for_each(|(c, (out, ps))| {
                 out.0.clear();
                 rows(c * ROWS_PER_TASK, ps, &mut out.0)

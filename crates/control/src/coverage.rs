@@ -69,7 +69,9 @@ pub fn network_coverage(
     let results: Vec<Result<CellCoverage, QuadratureError>> = generators
         .par_iter()
         .enumerate()
-        .with_min_len(crate::network::MIN_ROBOTS_PER_TASK)
+        .with_min_len(ladybug_geometry::min_items_per_task(
+            crate::network::MIN_ROBOTS_PER_TASK,
+        ))
         .map(|(i, &p)| cell_coverage(partition.cell(i), p, phi, rule))
         .collect();
     out.clear();

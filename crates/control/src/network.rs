@@ -214,7 +214,7 @@ impl<S: SensoryFunction> CoverageNetwork<S> {
             .updates
             .par_iter_mut()
             .enumerate()
-            .with_min_len(MIN_ROBOTS_PER_TASK)
+            .with_min_len(per_task(MIN_ROBOTS_PER_TASK))
             .filter_map(|(i, slot)| {
                 let input = RobotInput {
                     position: positions[i],
@@ -277,7 +277,7 @@ impl<S: SensoryFunction> Dynamics for CoverageNetwork<S> {
             x.chunks_exact_mut(2).map(project).sum::<usize>()
         } else {
             x.par_chunks_exact_mut(2)
-                .with_min_len(PARALLEL_MIN_ROBOTS / 2)
+                .with_min_len(per_task(PARALLEL_MIN_ROBOTS / 2))
                 .map(project)
                 .sum::<usize>()
         };
@@ -310,7 +310,7 @@ pub fn positions_in_region(
         out.par_extend(
             state
                 .par_chunks_exact(stride)
-                .with_min_len(PARALLEL_MIN_ROBOTS / 2)
+                .with_min_len(per_task(PARALLEL_MIN_ROBOTS / 2))
                 .map(position),
         );
     }
@@ -447,4 +447,10 @@ impl<S: SensoryFunction> NonAdaptiveSimulation<S> {
     fn loops(&self) -> crate::Loops {
         crate::Loops::of(self.state.len() / 2, MIN_ROBOTS_PER_TASK)
     }
+}
+
+/// A parallel loop's least robots per task: `min`, or, on a pool of one thread, no split
+/// ([`ladybug_geometry::min_items_per_task`]).
+fn per_task(min: usize) -> usize {
+    ladybug_geometry::min_items_per_task(min)
 }

@@ -36,6 +36,9 @@ impl Loops {
 /// It enters through [`ladybug_geometry::on_pool_awake`], which also keeps the other
 /// workers awake until the step ends: a worker left idle by a serial part (the
 /// partition's mesh update) would otherwise fall asleep and wake late for the next pass.
+/// On a pool of one thread `f` stays on the calling thread too, and no loop splits there
+/// ([`ladybug_geometry::min_items_per_task`]): handing the step to the only worker cost
+/// two context switches per step, some 7% of `nonadaptive_loop 1000` on one thread.
 /// A loop too short to split runs on the calling thread without entering the pool, so a
 /// step none of whose loops split is left there: entering would be one hand-over for
 /// nothing (it doubled the 10-robot library step, 76 → 151 µs, and made the 64-robot

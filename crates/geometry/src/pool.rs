@@ -22,7 +22,9 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 ///
 /// Inside the pool (a step of a run that entered already) `f` just runs: the keepers of
 /// the outer call are there, or the caller chose the pool's behaviour itself. On a pool
-/// of one thread nothing is spawned. `f` computes the same bits wherever its passes run
+/// of one thread `f` runs on the calling thread (see [`min_items_per_task`]: handing it to
+/// the one worker cost two context switches per call, some 7% of a 1000-robot step of
+/// `nonadaptive_loop` on one thread). `f` computes the same bits wherever its passes run
 /// (every parallel result of the workspace is combined in a fixed order). A panic in `f`
 /// stops the keepers and is resumed on the calling thread.
 ///
@@ -55,7 +57,7 @@ impl Counts {
 
 /// [`on_pool_awake`] with its keepers counting in `counts`.
 fn on_pool_awake_counted<R: Send>(counts: &Counts, f: impl FnOnce() -> R + Send) -> R {
-    if rayon::current_thread_index().is_some() {
+    if rayon::current_thread_index().is_some() || rayon::current_num_threads() == 1 {
         return f();
     }
     let done = &AtomicBool::new(false);
@@ -110,6 +112,25 @@ fn keep_awake(done: &AtomicBool, home: Option<usize>, counts: &Counts) {
     counts.keepers.fetch_sub(1, Ordering::Relaxed);
 }
 
+/// The least number of items per task to give a parallel loop that would take `min`: `min`
+/// itself, or on a pool of one thread more than any loop has, so that the loop never
+/// splits. A loop that splits from outside the pool hands its work to a worker and sleeps
+/// until it is done (two context switches), even when that worker is the pool's only
+/// thread; one that does not split runs on the calling thread. [`on_pool_awake`] leaves a
+/// one-thread pool alone, so every loop it may run uses this in `with_min_len`.
+///
+/// ```
+/// let n = ladybug_geometry::min_items_per_task(64);
+/// assert!(n == 64 || (rayon::current_num_threads() == 1 && n == usize::MAX));
+/// ```
+pub fn min_items_per_task(min: usize) -> usize {
+    if rayon::current_num_threads() == 1 {
+        usize::MAX
+    } else {
+        min
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::{Counts, SPIN_ROUNDS, on_pool_awake_counted};
@@ -145,8 +166,8 @@ mod tests {
         let others = rayon::current_num_threads() - 1;
         let seen = on_pool_awake_counted(&counts, || {
             assert!(
-                rayon::current_thread_index().is_some(),
-                "f runs on a worker"
+                rayon::current_thread_index().is_some() || others == 0,
+                "f runs on a worker (on the calling thread with one)"
             );
             // Nested: runs on this worker and spawns no keepers of its own.
             let inner = on_pool_awake_counted(&counts, rayon::current_thread_index);
@@ -189,5 +210,18 @@ mod tests {
             counts.os_yields.load(Ordering::Relaxed)
         });
         assert!(yields > 4 * SPIN_ROUNDS * others, "{yields} yields");
+    }
+
+    /// One thread: no loop splits (it would hand its work over from outside the pool);
+    /// more: the loop's own minimum.
+    #[test]
+    fn loops_do_not_split_on_a_pool_of_one_thread() {
+        for (threads, want) in [(1, usize::MAX), (2, 64), (3, 64)] {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .expect("a pool");
+            assert_eq!(pool.install(|| super::min_items_per_task(64)), want);
+        }
     }
 }

@@ -105,7 +105,9 @@ impl Explored {
                 .par_chunks_exact_mut(WORDS)
                 .zip(self.counts.par_iter_mut())
                 .zip(from.par_iter().zip(to))
-                .with_min_len(PARALLEL_MIN_ROBOTS / 2)
+                .with_min_len(ladybug_geometry::min_items_per_task(
+                    PARALLEL_MIN_ROBOTS / 2,
+                ))
                 .for_each(walk);
         }
     }

@@ -70,7 +70,7 @@ impl<S: SensoryFunction> AdaptiveSimulation<S> {
         let this = &*self;
         let per_robot: Vec<(f64, f64, f64)> = (0..n)
             .into_par_iter()
-            .with_min_len(MIN_ROBOTS_PER_TASK)
+            .with_min_len(ladybug_geometry::min_items_per_task(MIN_ROBOTS_PER_TASK))
             .map(|i| {
                 let l = this.learner(i);
                 let mut q = 0.0;

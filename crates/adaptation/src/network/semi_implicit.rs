@@ -278,7 +278,9 @@ impl<S: SensoryFunction> AdaptiveSimulation<S> {
             .zip(rates.par_chunks(LANES * compact_len(m)))
             .zip(fa_all.par_chunks(LANES * m))
             .zip(cons_all.par_chunks(LANES * m))
-            .with_min_len(MIN_ROBOTS_PER_TASK / LANES)
+            .with_min_len(ladybug_geometry::min_items_per_task(
+                MIN_ROBOTS_PER_TASK / LANES,
+            ))
             .for_each(|(((blocks, r), fa), cons)| {
                 SOLVE.with(|cell| {
                     let mut buf = cell.borrow_mut();

@@ -210,7 +210,7 @@ impl VoronoiPartition {
             generators
                 .par_iter()
                 .enumerate()
-                .with_min_len(PARALLEL_MIN_GENERATORS / 2)
+                .with_min_len(crate::min_items_per_task(PARALLEL_MIN_GENERATORS / 2))
                 .find_first(|&g| bad(g))
         };
         if let Some((i, &p)) = first_bad {
