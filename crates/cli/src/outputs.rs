@@ -2,7 +2,7 @@
 
 use crate::error::{CliError, InternalError};
 use crate::figures::{Figure, Formats};
-use ladybug_geometry::Point;
+use ladybug_geometry::{Point, TasksOf};
 use ladybug_simulator::{Record, RunOutput};
 use rayon::prelude::*;
 use serde::Serialize;
@@ -147,7 +147,7 @@ impl TrajectoryWriter {
             .par_iter_mut()
             .zip(positions.par_chunks(ROWS_PER_TASK))
             .enumerate()
-            .with_min_len(ladybug_geometry::min_items_per_task(1))
+            .tasks_of(1)
             .try_for_each(|(c, (out, ps))| {
                 out.0.clear();
                 rows(c * ROWS_PER_TASK, ps, &mut out.0)

@@ -1,7 +1,7 @@
 //! Coverage quantities per robot (eq. 2–4) and the cost H(P) (eq. 1).
 
 use crate::{ControlError, SensoryFunction};
-use ladybug_geometry::{ConvexPolygon, Point, PolygonView, Vector, VoronoiPartition};
+use ladybug_geometry::{ConvexPolygon, Point, PolygonView, TasksOf, Vector, VoronoiPartition};
 use ladybug_quadrature::{QuadratureError, Rule, coverage_moments_batched};
 
 /// The coverage quantities of one robot's cell.
@@ -69,9 +69,7 @@ pub fn network_coverage(
     let results: Vec<Result<CellCoverage, QuadratureError>> = generators
         .par_iter()
         .enumerate()
-        .with_min_len(ladybug_geometry::min_items_per_task(
-            crate::network::MIN_ROBOTS_PER_TASK,
-        ))
+        .tasks_of(crate::network::MIN_ROBOTS_PER_TASK)
         .map(|(i, &p)| cell_coverage(partition.cell(i), p, phi, rule))
         .collect();
     out.clear();

@@ -6,7 +6,7 @@ use crate::coverage::{CellCoverage, cell_coverage};
 use crate::integrator::{Dynamics, Stepper};
 use crate::law::{GainMatrix, LadybugLaw, effective_exploration_gain};
 use crate::{ControlError, SensoryFunction};
-use ladybug_geometry::{ConvexPolygon, Point, PolygonView, Vector, VoronoiPartition};
+use ladybug_geometry::{ConvexPolygon, Point, PolygonView, TasksOf, Vector, VoronoiPartition};
 use ladybug_quadrature::{QuadratureError, Rule};
 use rayon::prelude::*;
 
@@ -214,7 +214,7 @@ impl<S: SensoryFunction> CoverageNetwork<S> {
             .updates
             .par_iter_mut()
             .enumerate()
-            .with_min_len(per_task(MIN_ROBOTS_PER_TASK))
+            .tasks_of(MIN_ROBOTS_PER_TASK)
             .filter_map(|(i, slot)| {
                 let input = RobotInput {
                     position: positions[i],
@@ -277,7 +277,7 @@ impl<S: SensoryFunction> Dynamics for CoverageNetwork<S> {
             x.chunks_exact_mut(2).map(project).sum::<usize>()
         } else {
             x.par_chunks_exact_mut(2)
-                .with_min_len(per_task(PARALLEL_MIN_ROBOTS / 2))
+                .tasks_of(PARALLEL_MIN_ROBOTS / 2)
                 .map(project)
                 .sum::<usize>()
         };
@@ -310,7 +310,7 @@ pub fn positions_in_region(
         out.par_extend(
             state
                 .par_chunks_exact(stride)
-                .with_min_len(per_task(PARALLEL_MIN_ROBOTS / 2))
+                .tasks_of(PARALLEL_MIN_ROBOTS / 2)
                 .map(position),
         );
     }
@@ -447,10 +447,4 @@ impl<S: SensoryFunction> NonAdaptiveSimulation<S> {
     fn loops(&self) -> crate::Loops {
         crate::Loops::of(self.state.len() / 2, MIN_ROBOTS_PER_TASK)
     }
-}
-
-/// A parallel loop's least robots per task: `min`, or, on a pool of one thread, no split
-/// ([`ladybug_geometry::min_items_per_task`]).
-fn per_task(min: usize) -> usize {
-    ladybug_geometry::min_items_per_task(min)
 }

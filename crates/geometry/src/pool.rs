@@ -2,6 +2,7 @@
 //! ones (a partition recompute, a simulation step, a whole run), with the other workers
 //! kept awake until it ends.
 
+use rayon::iter::{IndexedParallelIterator, MaxLen, MinLen};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 /// Run `f` on a worker of rayon's current pool, its other workers kept awake until `f`
@@ -130,6 +131,30 @@ pub fn min_items_per_task(min: usize) -> usize {
         min
     }
 }
+
+/// A parallel loop split into tasks of a fixed size, for loops over robots.
+///
+/// ```
+/// use ladybug_geometry::TasksOf;
+/// use rayon::prelude::*;
+/// let squares: Vec<usize> = (0..1000usize).into_par_iter().tasks_of(64).map(|i| i * i).collect();
+/// assert_eq!(squares[999], 998_001);
+/// ```
+pub trait TasksOf: IndexedParallelIterator {
+    /// Tasks of `items` to `2 · items` items: no smaller, so that a task is worth handing
+    /// over, and no larger, so that the thread that runs out of work first never waits
+    /// long for the other's last task (rayon alone splits a loop into as few pieces as
+    /// keep the threads busy, a quarter of a 1000-robot loop each on two threads, and the
+    /// cells' costs vary: waiting out another's quarter, a thread fell asleep, to be woken
+    /// tens of microseconds late). On a pool of one thread, no split
+    /// ([`min_items_per_task`]).
+    fn tasks_of(self, items: usize) -> MaxLen<MinLen<Self>> {
+        self.with_min_len(min_items_per_task(items))
+            .with_max_len(items)
+    }
+}
+
+impl<I: IndexedParallelIterator> TasksOf for I {}
 
 #[cfg(test)]
 mod tests {

@@ -1,7 +1,7 @@
 //! The explored-area metric (sec. IV-B, Fig. 9(b)): Q's bounding box divided into a 50 × 50
 //! grid; a square counts as visited by robot i when i's path passes through it.
 
-use ladybug_geometry::{ConvexPolygon, Point};
+use ladybug_geometry::{ConvexPolygon, Point, TasksOf};
 use rayon::prelude::*;
 
 /// Grid resolution per side.
@@ -105,9 +105,7 @@ impl Explored {
                 .par_chunks_exact_mut(WORDS)
                 .zip(self.counts.par_iter_mut())
                 .zip(from.par_iter().zip(to))
-                .with_min_len(ladybug_geometry::min_items_per_task(
-                    PARALLEL_MIN_ROBOTS / 2,
-                ))
+                .tasks_of(PARALLEL_MIN_ROBOTS / 2)
                 .for_each(walk);
         }
     }

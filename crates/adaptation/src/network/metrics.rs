@@ -1,7 +1,7 @@
 //! The metrics of an adaptive run (sec. IV): `V` (eq. 27), `H` (eq. 1), the errors and
 //! `mineig Λ_i` (eq. 34).
 
-use super::{AdaptiveSimulation, MIN_ROBOTS_PER_TASK};
+use super::{AdaptiveSimulation, MIN_ROBOTS_PER_TASK, TasksOf};
 use crate::robot::compact_len;
 use ladybug_control::{ControlError, SensoryFunction, network_coverage};
 use rayon::prelude::*;
@@ -70,7 +70,7 @@ impl<S: SensoryFunction> AdaptiveSimulation<S> {
         let this = &*self;
         let per_robot: Vec<(f64, f64, f64)> = (0..n)
             .into_par_iter()
-            .with_min_len(ladybug_geometry::min_items_per_task(MIN_ROBOTS_PER_TASK))
+            .tasks_of(MIN_ROBOTS_PER_TASK)
             .map(|i| {
                 let l = this.learner(i);
                 let mut q = 0.0;

@@ -8,6 +8,7 @@
 //! - `metrics`: `V`, `H`, the errors and the persistency of excitation.
 
 use ladybug_control::Integrator;
+use ladybug_geometry::TasksOf;
 
 mod builder;
 mod metrics;

@@ -7,7 +7,7 @@
 //! scalar solve's operations in its order, so the bits are those of one robot at a time,
 //! at every level.
 
-use super::{AdaptiveSimulation, MIN_ROBOTS_PER_TASK};
+use super::{AdaptiveSimulation, MIN_ROBOTS_PER_TASK, TasksOf};
 use crate::learner::{Dim, Fixed, PAPER_M};
 use crate::robot::{block_len, compact_len, packed_len};
 use ladybug_control::SensoryFunction;
@@ -278,9 +278,7 @@ impl<S: SensoryFunction> AdaptiveSimulation<S> {
             .zip(rates.par_chunks(LANES * compact_len(m)))
             .zip(fa_all.par_chunks(LANES * m))
             .zip(cons_all.par_chunks(LANES * m))
-            .with_min_len(ladybug_geometry::min_items_per_task(
-                MIN_ROBOTS_PER_TASK / LANES,
-            ))
+            .tasks_of(MIN_ROBOTS_PER_TASK / LANES)
             .for_each(|(((blocks, r), fa), cons)| {
                 SOLVE.with(|cell| {
                     let mut buf = cell.borrow_mut();

@@ -9,7 +9,7 @@ use crate::robot::{
 use ladybug_control::{
     BasisNetwork, ControlError, Dynamics, LadybugLaw, SensoryFunction, positions_in_region,
 };
-use ladybug_geometry::{ConvexPolygon, Point, VoronoiPartition};
+use ladybug_geometry::{ConvexPolygon, Point, TasksOf, VoronoiPartition};
 use ladybug_quadrature::Rule;
 use rayon::prelude::*;
 use std::cell::RefCell;
@@ -206,7 +206,7 @@ impl<S: SensoryFunction> AdaptiveSystem<S> {
             .zip(self.consensus.par_chunks_mut(m))
             .zip(self.estimates.par_iter_mut())
             .enumerate()
-            .with_min_len(ladybug_geometry::min_items_per_task(MIN_ROBOTS_PER_TASK))
+            .tasks_of(MIN_ROBOTS_PER_TASK)
             .filter_map(|(i, (((out, f_out), cons_out), est_out))| {
                 SCRATCH.with(|cell| {
                     let mut scratch = cell.borrow_mut();
@@ -283,7 +283,7 @@ impl<S: SensoryFunction> Dynamics for AdaptiveSystem<S> {
         // independent of how the work was split).
         let projected: usize = x
             .par_chunks_mut(block_len(m))
-            .with_min_len(ladybug_geometry::min_items_per_task(MIN_ROBOTS_PER_TASK))
+            .tasks_of(MIN_ROBOTS_PER_TASK)
             .map(|blk| {
                 for a in &mut blk[2..2 + m] {
                     if *a < a_min {
