@@ -249,4 +249,31 @@ mod tests {
             assert_eq!(pool.install(|| super::min_items_per_task(64)), want);
         }
     }
+
+    /// Inside the pool `f` just runs, on the calling worker, with no keepers of its own
+    /// (the outer call's, if any, are there already).
+    #[test]
+    fn inside_the_pool_f_runs_on_the_caller_without_keepers() {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(2)
+            .build()
+            .expect("a pool");
+        let counts = Counts::new();
+        let (caller, ran_on, keepers) = pool.install(|| {
+            let caller = rayon::current_thread_index();
+            let (ran_on, keepers) = on_pool_awake_counted(&counts, || {
+                // Long enough for a keeper, had one been spawned, to start on the idle
+                // second worker.
+                std::thread::sleep(Duration::from_millis(50));
+                (
+                    rayon::current_thread_index(),
+                    counts.keepers.load(Ordering::Relaxed),
+                )
+            });
+            (caller, ran_on, keepers)
+        });
+        assert!(caller.is_some());
+        assert_eq!(ran_on, caller);
+        assert_eq!(keepers, 0);
+    }
 }
