@@ -443,8 +443,8 @@ impl<S: SensoryFunction> NonAdaptiveSimulation<S> {
     }
 
     /// Whether a step's parallel loops split (the cells go [`MIN_ROBOTS_PER_TASK`] per
-    /// task), for [`crate::on_thread_pool`].
-    fn loops(&self) -> crate::Loops {
+    /// task), for [`crate::on_thread_pool`]: a caller stepping many times may enter once.
+    pub fn loops(&self) -> crate::Loops {
         crate::Loops::of(self.state.len() / 2, MIN_ROBOTS_PER_TASK)
     }
 }

@@ -77,18 +77,23 @@ impl Simulation {
         while k < steps {
             let each = &mut each;
             k = guarded(py, || {
-                let mut s = self.lock()?;
+                let mut guard = self.lock()?;
+                let s: &mut Session = &mut guard;
                 let start = Instant::now();
-                let mut k = k;
-                while k < steps {
-                    s.step().map_err(error)?;
-                    k += 1;
-                    each(&mut s, k)?;
-                    if start.elapsed() > SIGNAL_INTERVAL {
-                        break;
+                // The steps between two signal checks on rayon's pool, entered once
+                // (when a step's loops split), as `ladybug run` does.
+                ladybug_control::on_thread_pool(s.loops(), || {
+                    let mut k = k;
+                    while k < steps {
+                        s.step().map_err(error)?;
+                        k += 1;
+                        each(s, k)?;
+                        if start.elapsed() > SIGNAL_INTERVAL {
+                            break;
+                        }
                     }
-                }
-                Ok(k)
+                    Ok(k)
+                })
             })?;
             py.check_signals()?;
         }

@@ -26,6 +26,8 @@ pub(crate) trait Runner: Send {
     fn pe_eigenvalues(&mut self) -> Result<Option<Vec<f64>>, ladybug_control::ControlError> {
         Ok(None)
     }
+    /// Whether a step's parallel loops split ([`ladybug_control::Loops`]).
+    fn loops(&self) -> ladybug_control::Loops;
 }
 
 impl Runner for NonAdaptiveSimulation<Density> {
@@ -38,6 +40,9 @@ impl Runner for NonAdaptiveSimulation<Density> {
     fn positions_into(&self, out: &mut Vec<Point>) {
         out.clear();
         out.extend(self.state().chunks_exact(2).map(|c| Point::new(c[0], c[1])));
+    }
+    fn loops(&self) -> ladybug_control::Loops {
+        NonAdaptiveSimulation::loops(self)
     }
     fn metrics(&mut self) -> Result<Record, ladybug_control::ControlError> {
         let s = self.snapshot()?;
@@ -66,6 +71,9 @@ impl Runner for AdaptiveSimulation<BasisDensity> {
         let b = ladybug_adaptation::block_len(self.system().basis_len());
         out.clear();
         out.extend(self.state().chunks_exact(b).map(|c| Point::new(c[0], c[1])));
+    }
+    fn loops(&self) -> ladybug_control::Loops {
+        AdaptiveSimulation::loops(self)
     }
     fn metrics(&mut self) -> Result<Record, ladybug_control::ControlError> {
         let m = AdaptiveSimulation::metrics(self)?;

@@ -74,9 +74,7 @@ impl Session {
             source: e,
         })?;
         self.sim.positions_into(&mut self.next);
-        for (i, (a, b)) in self.now.iter().zip(&self.next).enumerate() {
-            self.explored.add_segment(i, *a, *b);
-        }
+        self.explored.add_steps(&self.now, &self.next);
         std::mem::swap(&mut self.now, &mut self.next);
         self.steps += 1;
         Ok(())
@@ -85,6 +83,14 @@ impl Session {
     /// The simulated time t.
     pub fn time(&self) -> f64 {
         self.sim.time()
+    }
+
+    /// Whether a step's parallel loops split: a caller taking many steps enters rayon's
+    /// pool once for all of them with [`ladybug_control::on_thread_pool`] and this (each
+    /// step then starts its loops from inside the pool, as [`crate::run`]'s do, instead
+    /// of handing itself to the pool and back, two context switches per step).
+    pub fn loops(&self) -> ladybug_control::Loops {
+        self.sim.loops()
     }
 
     /// Steps taken.

@@ -277,8 +277,9 @@ impl<S: SensoryFunction> AdaptiveSimulation<S> {
     }
 
     /// Whether a step's parallel loops split (each takes at least `MIN_ROBOTS_PER_TASK`
-    /// robots per task), for [`ladybug_control::on_thread_pool`].
-    fn loops(&self) -> ladybug_control::Loops {
+    /// robots per task), for [`ladybug_control::on_thread_pool`]: a caller stepping many
+    /// times may enter once.
+    pub fn loops(&self) -> ladybug_control::Loops {
         ladybug_control::Loops::of(self.sys.robots(), super::MIN_ROBOTS_PER_TASK)
     }
 }
