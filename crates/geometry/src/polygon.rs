@@ -89,7 +89,7 @@ impl<'a> PolygonView<'a> {
         let mut min_line = f64::INFINITY;
         for k in 0..n {
             let a = v[k];
-            let d = v[(k + 1) % n] - a;
+            let d = v[if k + 1 < n { k + 1 } else { 0 }] - a;
             let len = d.norm();
             if len == 0.0 {
                 continue;
