@@ -248,13 +248,8 @@ mod tests {
     fn all_robots_at_once_are_the_robots_one_by_one() {
         let n = 2000;
         assert!(n >= 2 * PARALLEL_MIN_ROBOTS);
-        let mut s = 0x2545_f491_4f6c_dd1du64;
-        let mut next = || {
-            s ^= s << 13;
-            s ^= s >> 7;
-            s ^= s << 17;
-            (s >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut r = ladybug_testkit::strategies::Xorshift::new(0x2545_f491_4f6c_dd1d);
+        let mut next = || r.unit();
         let mut at: Vec<Point> = (0..n).map(|_| Point::new(next(), next())).collect();
         let (mut together, mut alone) = (Explored::new(&unit(), &at), Explored::new(&unit(), &at));
         let pool = rayon::ThreadPoolBuilder::new()

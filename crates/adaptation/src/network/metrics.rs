@@ -128,17 +128,13 @@ mod tests {
     use crate::learner::PAPER_M;
     use crate::robot::packed_len;
 
-    /// A `Λ_i` as the learner builds it (eq. 19): a sum of weighted rank-one `K Kᵀ`
-    /// (Gaussian-bump rows, so nearly singular, as early in a run) plus, for some, a
-    /// spread term; entries from a seeded xorshift.
+    /// A `Λ_i` as the learner builds it (eq. 19): a sum of `rank` weighted rank-one
+    /// `K Kᵀ` with Gaussian-bump rows of random centre and width (singular below rank m,
+    /// as early in a run); entries from a seeded xorshift.
     fn lambda(m: usize, seed: u64, rank: usize) -> Vec<f64> {
-        let mut s = seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) | 1;
-        let mut next = || {
-            s ^= s << 13;
-            s ^= s >> 7;
-            s ^= s << 17;
-            (s >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut r =
+            ladybug_testkit::strategies::Xorshift::new(seed.wrapping_mul(0x9e37_79b9_7f4a_7c15));
+        let mut next = || r.unit();
         let mut full = vec![0.0; m * m];
         for _ in 0..rank {
             let (w, centre) = (next(), next() * m as f64);
