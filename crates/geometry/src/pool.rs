@@ -142,11 +142,12 @@ pub fn min_items_per_task(min: usize) -> usize {
 /// ```
 pub trait TasksOf: IndexedParallelIterator {
     /// Tasks of `items` to `2 · items` items: no smaller, so that a task is worth handing
-    /// over, and no larger, so that the thread that runs out of work first never waits
-    /// long for the other's last task (rayon alone splits a loop into as few pieces as
-    /// keep the threads busy, a quarter of a 1000-robot loop each on two threads, and the
-    /// cells' costs vary: waiting out another's quarter, a thread fell asleep, to be woken
-    /// tens of microseconds late). On a pool of one thread, no split
+    /// over, and no larger, so that the thread that runs out of work first waits at most
+    /// one task for the other's last (rayon alone splits a loop into as few pieces as
+    /// keep the threads busy, about a quarter of a 1000-robot loop each on two threads,
+    /// and the cells' costs vary). The measured product time did not change beyond the
+    /// noise, and a waiting thread still often falls asleep in the join
+    /// (`docs/performance.md`, twelfth session). On a pool of one thread, no split
     /// ([`min_items_per_task`]).
     fn tasks_of(self, items: usize) -> MaxLen<MinLen<Self>> {
         self.with_min_len(min_items_per_task(items))
