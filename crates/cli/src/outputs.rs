@@ -120,7 +120,7 @@ impl TrajectoryWriter {
     }
 
     /// One record's lines: `time, robot, x, y` for every robot. The record's time is
-    /// formatted once; from [`ROWS_PER_TASK`] robots on, runs of that many rows are
+    /// formatted once; from twice [`ROWS_PER_TASK`] robots on, runs of that many rows are
     /// formatted in parallel (each into its own reused buffer) and written in robot order,
     /// the same bytes: one row after another, the formatting (`f64`'s shortest
     /// round-trip digits) ran on one thread while the other idled, 1–2% of a 2-thread
@@ -134,11 +134,14 @@ impl TrajectoryWriter {
             Ok(())
         };
         if positions.len() < 2 * ROWS_PER_TASK {
-            let mut out = std::mem::take(&mut self.buffers).pop().unwrap_or_default();
+            if self.buffers.is_empty() {
+                self.buffers.push(Run::default());
+            }
+            let mut out = std::mem::take(&mut self.buffers[0]);
             out.0.clear();
             let written = rows(0, positions, &mut out.0);
             self.keep(|f| written.and_then(|()| f.write_all(&out.0)));
-            self.buffers = vec![out];
+            self.buffers[0] = out;
             return;
         }
         let runs = positions.len().div_ceil(ROWS_PER_TASK);
