@@ -506,15 +506,6 @@ impl<K: Sink> Integrand for Batched<K> {
     }
 }
 
-/// A batch with no points, at the origin.
-const EMPTY_BATCH: PointBatch = PointBatch {
-    len: 0,
-    x: [0.0; BATCH],
-    y: [0.0; BATCH],
-    w: [0.0; BATCH],
-    bounds: (Point::new(0.0, 0.0), Point::new(0.0, 0.0)),
-};
-
 thread_local! {
     /// Each thread's chunk of batches for [`integrate_chunked_at`], reused from cell to
     /// cell: a fresh one per cell was 3.4 KB to zero each time, 2–4% of a 1000-robot
@@ -533,7 +524,7 @@ thread_local! {
 fn take_chunk_buffer() -> Box<[PointBatch; CHUNK]> {
     CHUNK_BUFFER
         .with(std::cell::Cell::take)
-        .unwrap_or_else(|| Box::new([EMPTY_BATCH; CHUNK]))
+        .unwrap_or_else(|| Box::new([PointBatch::empty((Point::origin(), Point::origin())); CHUNK]))
 }
 
 /// [`integrate_chunked_at`] with the batches in `buf`, emptied first (no integration

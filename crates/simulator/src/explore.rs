@@ -21,9 +21,7 @@ const WORDS: usize = SQUARES.div_ceil(64);
 /// square took 250 MB).
 #[derive(Debug, Clone)]
 pub struct Explored {
-    origin: Point,
-    cell: (f64, f64),
-    in_region: Vec<bool>,
+    grid: Grid,
     region_cells: usize,
     visited: Vec<u64>,
     counts: Vec<usize>,
@@ -50,9 +48,11 @@ impl Explored {
         }
         let region_cells = in_region.iter().filter(|&&b| b).count().max(1);
         let mut e = Self {
-            origin: lo,
-            cell,
-            in_region,
+            grid: Grid {
+                origin: lo,
+                cell,
+                in_region,
+            },
             region_cells,
             visited: vec![0; WORDS * start.len()],
             counts: vec![0; start.len()],
@@ -66,13 +66,8 @@ impl Explored {
     /// Mark every square the segment `a → b` of robot `robot`'s path passes through
     /// (grid traversal of Amanatides and Woo: exact for a straight segment).
     pub fn add_segment(&mut self, robot: usize, a: Point, b: Point) {
-        let grid = Grid {
-            origin: self.origin,
-            cell: self.cell,
-            in_region: &self.in_region,
-        };
         let visited = &mut self.visited[robot * WORDS..(robot + 1) * WORDS];
-        grid.walk(visited, &mut self.counts[robot], a, b);
+        self.grid.walk(visited, &mut self.counts[robot], a, b);
     }
 
     /// [`Explored::add_segment`] for every robot, `from[i] → to[i]` for robot `i`. Each
@@ -86,11 +81,7 @@ impl Explored {
     pub fn add_steps(&mut self, from: &[Point], to: &[Point]) {
         let n = self.counts.len();
         assert!(from.len() == n && to.len() == n, "one point per robot");
-        let grid = Grid {
-            origin: self.origin,
-            cell: self.cell,
-            in_region: &self.in_region,
-        };
+        let grid = &self.grid;
         let walk = |((visited, count), (a, b)): ((&mut [u64], &mut usize), (&Point, &Point))| {
             grid.walk(visited, count, *a, *b);
         };
@@ -123,15 +114,16 @@ impl Explored {
     }
 }
 
-/// The grid's geometry, shared by every robot's walk.
-#[derive(Clone, Copy)]
-struct Grid<'a> {
+/// The grid's geometry, shared by every robot's walk: its lower-left corner, a square's
+/// size, and which squares count (centre in Q).
+#[derive(Debug, Clone)]
+struct Grid {
     origin: Point,
     cell: (f64, f64),
-    in_region: &'a [bool],
+    in_region: Vec<bool>,
 }
 
-impl Grid<'_> {
+impl Grid {
     fn index(&self, p: Point) -> (usize, usize) {
         let fx = ((p.x - self.origin.x) / self.cell.0).floor().max(0.0) as usize;
         let fy = ((p.y - self.origin.y) / self.cell.1).floor().max(0.0) as usize;
