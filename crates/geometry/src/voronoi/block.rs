@@ -24,8 +24,8 @@ pub(super) struct Slot {
 /// Aligned to 128 bytes (two cache lines, the pair Intel's adjacent-line prefetcher
 /// fetches) so that no two blocks share a line: the cell pass writes a block's vector
 /// lengths on every push, and two blocks on two threads sharing the line between them made
-/// each block 1.5–1.75× slower than alone, the 2-thread pass no faster than the 1-thread
-/// one (`partition_loop 1000`, timed per block in a probe; false sharing).
+/// each block markedly slower than alone, the 2-thread pass no faster than the 1-thread
+/// one (timed per block with a temporary probe; `docs/performance.md`, twelfth session).
 #[derive(Debug, Default, Clone)]
 #[repr(align(128))]
 pub(super) struct CellBlock {
