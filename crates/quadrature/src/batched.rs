@@ -236,10 +236,10 @@ where
     F: FnMut(&[PointBatch], &mut [f64]),
 {
     let _ = simd;
-    // This thread's buffer ([`take_chunk_buffer`]: the integration stays in this
-    // function, compiled at the caller's SIMD level), put back after.
+    // This thread's buffer ([`take_chunk_buffer`], emptied: the integration stays in
+    // this function, compiled at the caller's SIMD level), put back after.
     let mut buf = take_chunk_buffer();
-    let r = chunked_into(&mut buf, cell, rule, out, f);
+    let r = run(cell, rule, out, &mut chunks(f, &mut buf));
     CHUNK_BUFFER.with(|c| c.set(Some(buf)));
     r
 }
@@ -518,33 +518,28 @@ thread_local! {
         const { std::cell::Cell::new(None) };
 }
 
-/// This thread's [`CHUNK_BUFFER`], taken out (a pointer's move), or a fresh one on the
-/// thread's first call and inside a chunked integrand (the outer call holds it).
+/// This thread's [`CHUNK_BUFFER`], taken out (a pointer's move) and emptied, or a fresh
+/// one on the thread's first call and inside a chunked integrand (the outer call holds
+/// it). No integration leaves a batch filled today (every error is raised before a point
+/// is added or after the batches are handed over); emptied so that one added later cannot
+/// leak into the next cell.
 #[inline(always)]
 fn take_chunk_buffer() -> Box<[PointBatch; CHUNK]> {
-    CHUNK_BUFFER
-        .with(std::cell::Cell::take)
-        .unwrap_or_else(|| Box::new([PointBatch::empty((Point::origin(), Point::origin())); CHUNK]))
-}
-
-/// [`integrate_chunked_at`] with the batches in `buf`, emptied first (no integration
-/// leaves one filled today: every error is raised before a point is added or after the
-/// batches are handed over; emptied so that one added later cannot leak into the next
-/// cell).
-#[inline(always)]
-fn chunked_into<F>(
-    buf: &mut [PointBatch; CHUNK],
-    cell: PolygonView<'_>,
-    rule: &Rule,
-    out: &mut [f64],
-    f: F,
-) -> Result<Report, QuadratureError>
-where
-    F: FnMut(&[PointBatch], &mut [f64]),
-{
+    let mut buf = CHUNK_BUFFER.with(std::cell::Cell::take).unwrap_or_else(|| {
+        Box::new([PointBatch::empty((Point::origin(), Point::origin())); CHUNK])
+    });
     for b in buf.iter_mut() {
         b.len = 0;
     }
-    let mut eval = Batched::new(Chunks { f, buf, full: 0 });
-    run(cell, rule, out, &mut eval)
+    buf
+}
+
+/// The chunked route's integrand: `f` fed from `buf`'s batches (emptied by
+/// [`take_chunk_buffer`]).
+#[inline(always)]
+fn chunks<F>(f: F, buf: &mut [PointBatch; CHUNK]) -> Batched<Chunks<'_, F>>
+where
+    F: FnMut(&[PointBatch], &mut [f64]),
+{
+    Batched::new(Chunks { f, buf, full: 0 })
 }
