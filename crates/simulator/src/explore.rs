@@ -125,8 +125,12 @@ struct Grid {
 
 impl Grid {
     fn index(&self, p: Point) -> (usize, usize) {
-        let fx = ((p.x - self.origin.x) / self.cell.0).floor().max(0.0) as usize;
-        let fy = ((p.y - self.origin.y) / self.cell.1).floor().max(0.0) as usize;
+        // `as usize` truncates toward zero and saturates (NaN and below 0 to 0): for
+        // x ≥ 0 that is `floor`, and for x < 0 both give 0, the same index as
+        // `floor().max(0.0)` without a call (the default target has no rounding
+        // instruction, so `floor` is a library function).
+        let fx = ((p.x - self.origin.x) / self.cell.0) as usize;
+        let fy = ((p.y - self.origin.y) / self.cell.1) as usize;
         (fx.min(EXPLORE_GRID - 1), fy.min(EXPLORE_GRID - 1))
     }
 
@@ -148,6 +152,11 @@ impl Grid {
         let (mut i, mut j) = self.index(a);
         let (ie, je) = self.index(b);
         self.mark(visited, count, i, j);
+        // Most steps stay in their square (a step moves by dt·u, a square is 1/50 of Q's
+        // box): nothing to walk, and the last mark below would be this one again.
+        if (i, j) == (ie, je) {
+            return;
+        }
         let d = b - a;
         let step_i: isize = if d.x > 0.0 { 1 } else { -1 };
         let step_j: isize = if d.y > 0.0 { 1 } else { -1 };
@@ -230,6 +239,32 @@ mod tests {
         let mut e = Explored::new(&unit(), &[Point::new(0.01, 0.01)]);
         e.add_segment(0, Point::new(0.01, 0.01), Point::new(0.07, 0.03));
         assert_eq!(e.counts[0], 5);
+    }
+
+    /// The square index by truncation is `floor().max(0.0)`'s (the formula it replaced)
+    /// at and beside every grid line, below the box, beyond it, and at NaN; and every
+    /// index stays on the grid.
+    #[test]
+    fn the_index_is_the_floor_of_the_scaled_coordinate() {
+        let grid = Explored::new(&unit(), &[Point::new(0.5, 0.5)]).grid;
+        let reference = |p: Point| {
+            let fx = ((p.x - grid.origin.x) / grid.cell.0).floor().max(0.0) as usize;
+            let fy = ((p.y - grid.origin.y) / grid.cell.1).floor().max(0.0) as usize;
+            (fx.min(EXPLORE_GRID - 1), fy.min(EXPLORE_GRID - 1))
+        };
+        let mut xs = vec![-1.0, -0.5, -1e-300, -0.0, 0.0, 1.0, 1.5, 1e300, f64::NAN];
+        for k in 0..=EXPLORE_GRID {
+            let line = k as f64 / EXPLORE_GRID as f64;
+            xs.extend([line, line.next_up(), line.next_down()]);
+        }
+        for &x in &xs {
+            for &y in &[0.3, x] {
+                let p = Point::new(x, y);
+                let (i, j) = grid.index(p);
+                assert_eq!((i, j), reference(p), "at ({x:e}, {y:e})");
+                assert!(i < EXPLORE_GRID && j < EXPLORE_GRID);
+            }
+        }
     }
 
     /// All robots' steps at once, split among two threads, against one `add_segment` per
