@@ -69,7 +69,10 @@ pub fn network_coverage(
     let results: Vec<Result<CellCoverage, QuadratureError>> = generators
         .par_iter()
         .enumerate()
-        .tasks_of(crate::network::MIN_ROBOTS_PER_TASK)
+        .small_tasks_of(
+            crate::network::ROBOTS_PER_CELL_TASK,
+            crate::network::MIN_ROBOTS_PER_TASK,
+        )
         .map(|(i, &p)| cell_coverage(partition.cell(i), p, phi, rule))
         .collect();
     out.clear();

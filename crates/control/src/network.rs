@@ -14,6 +14,11 @@ use rayon::prelude::*;
 /// a task, so small networks run on the calling thread.
 pub const MIN_ROBOTS_PER_TASK: usize = 64;
 
+/// Robots per task of a split loop over the robots' cells (each a cell's integrals and
+/// law, about a microsecond): small, so that the loop's two threads finish within a few
+/// tens of microseconds of each other ([`ladybug_geometry::TasksOf::small_tasks_of`]).
+pub const ROBOTS_PER_CELL_TASK: usize = 16;
+
 fn placeholder_update() -> RobotUpdate {
     RobotUpdate {
         velocity: Vector::zeros(),
@@ -214,7 +219,7 @@ impl<S: SensoryFunction> CoverageNetwork<S> {
             .updates
             .par_iter_mut()
             .enumerate()
-            .tasks_of(MIN_ROBOTS_PER_TASK)
+            .small_tasks_of(ROBOTS_PER_CELL_TASK, MIN_ROBOTS_PER_TASK)
             .filter_map(|(i, slot)| {
                 let input = RobotInput {
                     position: positions[i],

@@ -153,6 +153,22 @@ pub trait TasksOf: IndexedParallelIterator {
         self.with_min_len(min_items_per_task(items))
             .with_max_len(items)
     }
+
+    /// Tasks of `items` to `2 · items` items as [`TasksOf::tasks_of`], for a loop whose
+    /// items are costly (a robot's cell integrals, microseconds each), but split only from
+    /// `2 · split_from` items (below, one task on the calling thread): the loop splits
+    /// where it did with tasks of `split_from` (where its step entered the pool), and the
+    /// small tasks bound what the thread that finishes first waits for the other's last.
+    /// With tasks of 64 robots a 1000-robot loop ended on one thread for up to a task of
+    /// about 0.2 ms while the other slept (`docs/performance.md`, fourteenth session).
+    fn small_tasks_of(self, items: usize, split_from: usize) -> MaxLen<MinLen<Self>> {
+        let items = if self.len() >= 2 * split_from {
+            items
+        } else {
+            usize::MAX
+        };
+        self.tasks_of(items)
+    }
 }
 
 impl<I: IndexedParallelIterator> TasksOf for I {}
@@ -249,6 +265,34 @@ mod tests {
                 .expect("a pool");
             assert_eq!(pool.install(|| super::min_items_per_task(64)), want);
         }
+    }
+
+    /// `small_tasks_of(items, from)`: no split below `2 · from` items, tasks of `items` to
+    /// `2 · items` items from there (on two threads), none on one thread. Counted as
+    /// rayon's leaves: `fold` starts one accumulator per task.
+    #[test]
+    fn small_tasks_split_only_where_the_larger_ones_did() {
+        use super::TasksOf;
+        use rayon::prelude::*;
+        let tasks = |threads: usize, len: usize| {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .expect("a pool");
+            let sizes: Vec<usize> = pool.install(|| {
+                (0..len)
+                    .into_par_iter()
+                    .small_tasks_of(16, 64)
+                    .fold(|| 0usize, |k, _| k + 1)
+                    .collect()
+            });
+            assert_eq!(sizes.iter().sum::<usize>(), len, "every item once");
+            sizes
+        };
+        assert_eq!(tasks(2, 127), vec![127], "below 2 · 64: one task");
+        let sizes = tasks(2, 1000);
+        assert!(sizes.iter().all(|&k| (16..32).contains(&k)), "{sizes:?}");
+        assert_eq!(tasks(1, 1000), vec![1000], "one thread: no split");
     }
 
     /// Inside the pool `f` just runs, on the calling worker, with no keepers of its own

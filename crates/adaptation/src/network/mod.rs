@@ -24,6 +24,11 @@ pub use system::AdaptiveSystem;
 /// Robots per parallel task (smaller networks run on the calling thread).
 pub const MIN_ROBOTS_PER_TASK: usize = 32;
 
+/// Robots per task of the split loop over the robots' cells and learners (a few
+/// microseconds each): small, so that its two threads finish close together
+/// ([`ladybug_geometry::TasksOf::small_tasks_of`]).
+pub const ROBOTS_PER_CELL_TASK: usize = 8;
+
 /// How the adaptive system is stepped.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum AdaptiveIntegrator {

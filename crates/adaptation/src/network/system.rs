@@ -1,6 +1,6 @@
 //! The adaptive network as a [`Dynamics`] on the flat state.
 
-use super::MIN_ROBOTS_PER_TASK;
+use super::{MIN_ROBOTS_PER_TASK, ROBOTS_PER_CELL_TASK};
 use crate::AdaptationGains;
 use crate::robot::{
     AdaptiveContext, AdaptiveRobotInput, LearnerView, Neighbour, RobotEstimates, RobotWorkspace,
@@ -206,7 +206,7 @@ impl<S: SensoryFunction> AdaptiveSystem<S> {
             .zip(self.consensus.par_chunks_mut(m))
             .zip(self.estimates.par_iter_mut())
             .enumerate()
-            .tasks_of(MIN_ROBOTS_PER_TASK)
+            .small_tasks_of(ROBOTS_PER_CELL_TASK, MIN_ROBOTS_PER_TASK)
             .filter_map(|(i, (((out, f_out), cons_out), est_out))| {
                 SCRATCH.with(|cell| {
                     let mut scratch = cell.borrow_mut();
