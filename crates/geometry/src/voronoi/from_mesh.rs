@@ -12,12 +12,16 @@ use rayon::prelude::*;
 use std::ops::Range;
 
 /// Sites per block of the Delaunay route's cell pass (fixed, so that blocks, and with
-/// them every result, are the same whatever the thread count).
-pub(super) const SITES_PER_BLOCK: usize = 512;
+/// them every result, are the same whatever the thread count). Small enough that the
+/// blocks balance on two threads: with 512, a 1000-site partition had two blocks, one
+/// per thread, and the thread with the cheaper one waited for the other
+/// (`docs/performance.md`, fourteenth session).
+pub(super) const SITES_PER_BLOCK: usize = 128;
 
 /// Below this many blocks, or outside rayon's pool ([`crate::outside_pool`]), the cell
-/// pass runs on the calling thread (split, it pays from here with the workers kept awake).
-pub(super) const PARALLEL_MIN_BLOCKS: usize = 2;
+/// pass runs on the calling thread: it splits from 513 sites, where it pays with the
+/// workers kept awake (measured with blocks of 512, from two blocks).
+pub(super) const PARALLEL_MIN_BLOCKS: usize = 5;
 
 /// What every cell of the Delaunay route is computed from.
 struct MeshCells<'a> {
