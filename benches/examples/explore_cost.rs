@@ -5,7 +5,9 @@
 //! grid square). Robots start seeded-uniform in the unit square and walk straight with
 //! seeded headings, reflected at the walls; each step is one `Explored::add_steps`
 //! (below 512 robots, or on a one-thread pool, it does not split). Prints the median of
-//! five passes in ns per robot-step and the explored fraction (so the work is not dead).
+//! five passes in ns per robot-step, with the caches hot and cold (an 8 MB buffer
+//! streamed between two updates, untimed, as a step's cell work would), and the explored
+//! fraction (so the work is not dead).
 use ladybug_geometry::{ConvexPolygon, Point};
 use ladybug_simulator::Explored;
 use rand::{Rng, SeedableRng};
@@ -55,20 +57,37 @@ fn main() {
             .collect();
         path.push(next);
     }
-    let mut times = Vec::new();
-    let mut fraction = 0.0;
-    for _ in 0..5 {
-        let mut e = Explored::new(&q, &start);
-        let t0 = Instant::now();
-        for w in path.windows(2) {
-            e.add_steps(&w[0], &w[1]);
+    // Between two updates a step of `ladybug run` computes every cell, which evicts the
+    // visited words from the core's caches: "cold" streams through a buffer larger than
+    // the L2 cache between updates (untimed), "hot" does not.
+    let mut evict = vec![0u64; 1 << 20];
+    for cold in [false, true] {
+        let mut times = Vec::new();
+        let mut fraction = 0.0;
+        for _ in 0..5 {
+            let mut e = Explored::new(&q, &start);
+            let mut spent = 0.0;
+            for w in path.windows(2) {
+                if cold {
+                    for (k, x) in evict.iter_mut().enumerate() {
+                        *x = x.wrapping_add(k as u64);
+                    }
+                }
+                let t0 = Instant::now();
+                e.add_steps(&w[0], &w[1]);
+                spent += t0.elapsed().as_secs_f64();
+            }
+            times.push(spent * 1e9 / (n * steps) as f64);
+            fraction = (0..n).map(|i| e.fraction(i)).sum::<f64>() / n as f64;
         }
-        times.push(t0.elapsed().as_secs_f64() * 1e9 / (n * steps) as f64);
-        fraction = (0..n).map(|i| e.fraction(i)).sum::<f64>() / n as f64;
+        times.sort_by(f64::total_cmp);
+        println!(
+            "n = {n}, {steps} steps of {step}, {}: {:.1} ns per robot-step (median of 5: {:.1}..{:.1}); mean explored fraction {fraction:.4}",
+            if cold { "cold" } else { "hot" },
+            times[2],
+            times[0],
+            times[4]
+        );
     }
-    times.sort_by(f64::total_cmp);
-    println!(
-        "n = {n}, {steps} steps of {step}: {:.1} ns per robot-step (median of 5: {:.1}..{:.1}); mean explored fraction {fraction:.4}",
-        times[2], times[0], times[4]
-    );
+    std::hint::black_box(&evict);
 }
