@@ -14,11 +14,6 @@ use rayon::prelude::*;
 /// a task, so small networks run on the calling thread.
 pub const MIN_ROBOTS_PER_TASK: usize = 64;
 
-/// Robots per task of a split loop over the robots' cells (each a cell's integrals and
-/// law, about a microsecond): small, so that the loop's two threads finish within a few
-/// tens of microseconds of each other ([`ladybug_geometry::TasksOf::small_tasks_of`]).
-pub const ROBOTS_PER_CELL_TASK: usize = 16;
-
 fn placeholder_update() -> RobotUpdate {
     RobotUpdate {
         velocity: Vector::zeros(),
@@ -325,6 +320,11 @@ pub fn positions_in_region(
 /// projection back onto Q: some 200 instructions a robot) run on the calling thread; from
 /// it, splitting in a step (its workers kept awake) costs less than it saves.
 const PARALLEL_MIN_ROBOTS: usize = 512;
+
+/// Robots per task of a split loop over the robots' cells (each a cell's integrals and
+/// law, about a microsecond): small, so that the loop's two threads finish within a few
+/// tens of microseconds of each other ([`ladybug_geometry::TasksOf::small_tasks_of`]).
+pub const ROBOTS_PER_CELL_TASK: usize = 16;
 
 /// A validated non-adaptive run: the network, its stepper and its state. Set one up with
 /// [`NonAdaptiveSimulation::builder`].

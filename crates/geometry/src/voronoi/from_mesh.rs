@@ -11,16 +11,12 @@ use crate::{ConvexPolygon, Point, Vector};
 use rayon::prelude::*;
 use std::ops::Range;
 
-/// Sites per block of the Delaunay route's cell pass (fixed, so that blocks, and with
-/// them every result, are the same whatever the thread count). Small enough that the
-/// blocks balance on two threads: with 512, a 1000-site partition had two blocks, one
-/// per thread, and the thread with the cheaper one waited for the other
-/// (`docs/performance.md`, fourteenth session).
+/// Sites per block of the cell pass (fixed: the same blocks, and results, for any thread
+/// count; 128, so that 1000 sites' 8 blocks balance on two threads where 2 of 512 did not).
 pub(super) const SITES_PER_BLOCK: usize = 128;
 
-/// Below this many blocks, or outside rayon's pool ([`crate::outside_pool`]), the cell
-/// pass runs on the calling thread: it splits from 513 sites, where it pays with the
-/// workers kept awake (measured with blocks of 512, from two blocks).
+/// From this many blocks (513 sites), and inside rayon's pool ([`crate::outside_pool`]),
+/// the cell pass splits (it pays from there with the workers kept awake).
 pub(super) const PARALLEL_MIN_BLOCKS: usize = 5;
 
 /// What every cell of the Delaunay route is computed from.
