@@ -20,6 +20,18 @@
               perf script -i perf.data -F tid,ip,sym > perf.txt
               python3 benches/perf_threads.py switches perf.txt
 
+  timeline  both workers' samples in time order over a window (START: where it begins,
+            as a fraction of the recording; WINDOW in ms), the busy one's on the left, the
+            other's indented: a step's phases and which thread ends each. Record densely,
+            -F 20000 (50 us between one thread's samples) and without -g (unwinding at that
+            rate distorts the run):
+
+              RAYON_NUM_THREADS=2 perf record -o perf.data -F 20000 \\
+                target/release/ladybug run nonadaptive-ladybug --robots 1000 --dt 0.01 \\
+                --duration 1.1 --quiet --out /tmp/out --figures none
+              perf script -i perf.data -F comm,tid,time,ip,sym > perf.txt
+              python3 benches/perf_threads.py timeline perf.txt 0.5 3
+
 The two workers are the two threads with the most samples. Prints counts, most first.
 """
 import bisect
@@ -38,12 +50,18 @@ def samples(path):
         if not line.strip():
             cur = None
             continue
-        if not line.startswith((" ", "\t")):
+        # perf indents a sample's call-chain frames with a tab; its header is the line
+        # before them (padded with spaces, and without -g the one frame is on it).
+        if not line.startswith("\t"):
             m = header.match(line)
             if m:
                 t = float(m.group(2)) if m.group(2) else None
                 cur = (int(m.group(1)), t, [])
                 out.append(cur)
+                # Recorded without -g, the one frame is on the header's line.
+                rest = line[m.end():].strip().split(None, 1)
+                if len(rest) == 2:
+                    cur[2].append(rest[1])
         elif cur is not None:
             parts = line.strip().split(None, 1)
             cur[2].append(parts[1] if len(parts) > 1 else parts[0])
@@ -94,7 +112,24 @@ def switches(path):
         print(f"  {c:6d}  {k[:300]}")
 
 
+def timeline(path, start, window_ms):
+    by = collections.defaultdict(list)
+    for tid, t, frames in samples(path):
+        if t is not None:
+            by[tid].append((t, short(frames[0]) if frames else "?"))
+    workers = sorted(by, key=lambda k: -len(by[k]))[:2]
+    if len(workers) < 2:
+        sys.exit("fewer than two threads with samples")
+    events = sorted((t, w, top) for w in workers for t, top in by[w])
+    t0 = events[min(len(events) - 1, int(len(events) * float(start)))][0]
+    for t, w, top in events:
+        if t0 <= t < t0 + float(window_ms) * 1e-3:
+            pad = "" if w == workers[0] else " " * 48
+            print(f"{(t - t0) * 1e3:8.3f}  {pad}{top[:60]}")
+
+
 if __name__ == "__main__":
-    if len(sys.argv) != 3 or sys.argv[1] not in ("idle", "switches"):
+    modes = {"idle": (idle, 3), "switches": (switches, 3), "timeline": (timeline, 5)}
+    if len(sys.argv) < 2 or sys.argv[1] not in modes or len(sys.argv) != modes[sys.argv[1]][1]:
         sys.exit(__doc__)
-    {"idle": idle, "switches": switches}[sys.argv[1]](sys.argv[2])
+    modes[sys.argv[1]][0](*sys.argv[2:])

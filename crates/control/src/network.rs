@@ -210,26 +210,39 @@ impl<S: SensoryFunction> CoverageNetwork<S> {
         };
         let partition = &self.partition;
         let gains = self.law.exploration_gains();
-        let first_error = self
-            .updates
-            .par_iter_mut()
-            .enumerate()
-            .small_tasks_of(ROBOTS_PER_CELL_TASK, MIN_ROBOTS_PER_TASK)
-            .filter_map(|(i, slot)| {
+        // Robots in tasks of ROBOTS_PER_CELL_TASK, taken by whichever thread is free
+        // (each robot's update its own slot); the first failing robot by index.
+        let first_error = std::sync::Mutex::new(None::<(usize, QuadratureError)>);
+        let task = |(c, slots): (usize, &mut [RobotUpdate])| {
+            for (k, slot) in slots.iter_mut().enumerate() {
+                let i = c * ROBOTS_PER_CELL_TASK + k;
                 let input = RobotInput {
                     position: positions[i],
                     exploration_gain: gains[i],
                     cell: partition.cell(i),
                 };
                 match robot_control(&ctx, input) {
-                    Ok(u) => {
-                        *slot = u;
-                        None
+                    Ok(u) => *slot = u,
+                    Err(source) => {
+                        let mut first = first_error
+                            .lock()
+                            .unwrap_or_else(std::sync::PoisonError::into_inner);
+                        if first.as_ref().is_none_or(|(j, _)| i < *j) {
+                            *first = Some((i, source));
+                        }
                     }
-                    Err(source) => Some((i, source)),
                 }
-            })
-            .min_by_key(|(i, _)| *i);
+            }
+        };
+        let tasks = self.updates.chunks_mut(ROBOTS_PER_CELL_TASK).enumerate();
+        if n >= 2 * MIN_ROBOTS_PER_TASK {
+            ladybug_geometry::for_each_dynamic(tasks, task);
+        } else {
+            tasks.for_each(task);
+        }
+        let first_error = first_error
+            .into_inner()
+            .unwrap_or_else(std::sync::PoisonError::into_inner);
         match first_error {
             Some((robot, source)) => Err(ControlError::Quadrature { robot, source }),
             None => {

@@ -50,7 +50,7 @@ mod voronoi;
 pub use clip::HalfPlane;
 pub use error::GeometryError;
 pub use polygon::{ConvexPolygon, PolygonView};
-pub use pool::{TasksOf, min_items_per_task, on_pool_awake};
+pub use pool::{TasksOf, for_each_dynamic, min_items_per_task, on_pool_awake};
 pub use tolerance::Tolerances;
 pub use voronoi::{
     CellRequest, CellWorkspace, EdgeSource, Route, Triangulation, VoronoiCell, VoronoiPartition,

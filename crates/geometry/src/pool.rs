@@ -173,6 +173,84 @@ pub trait TasksOf: IndexedParallelIterator {
 
 impl<I: IndexedParallelIterator> TasksOf for I {}
 
+/// Every item of `items` through `f`, on all of the pool's threads, each thread taking
+/// the next item (under one lock) as soon as it is free: a loop of costly items whose
+/// threads finish within one item of each other and never wait inside a join. A
+/// `par_iter` loop splits by nested joins, and a thread whose half is done waits in the
+/// join for the other's; after some tens of microseconds rayon puts it to sleep, and
+/// waking it (a futex, on this machine's virtual CPUs 50–100 µs) was a chain of two
+/// sleeps at the end of every 1000-robot step (`docs/performance.md`, fourteenth
+/// session). Here the other threads take the items in one spawned job each (the keepers
+/// of [`on_pool_awake`] pick them up at once), and the calling thread waits at the end
+/// for at most the item each is still running. Outside the pool the loop enters it
+/// ([`on_pool_awake`]); on one thread it runs in order. What `f` does to an item must
+/// not depend on the thread (the workspace's loops write each item's own result).
+///
+/// ```
+/// use std::sync::atomic::{AtomicU64, Ordering};
+/// let sum = AtomicU64::new(0);
+/// ladybug_geometry::for_each_dynamic(1..=100u64, |k| {
+///     sum.fetch_add(k, Ordering::Relaxed);
+/// });
+/// assert_eq!(sum.into_inner(), 5050);
+/// ```
+pub fn for_each_dynamic<I>(items: I, f: impl Fn(I::Item) + Sync)
+where
+    I: Iterator + Send,
+    I::Item: Send,
+{
+    if rayon::current_num_threads() == 1 {
+        items.for_each(f);
+    } else if rayon::current_thread_index().is_none() {
+        let f = &f;
+        on_pool_awake(move || on_all_threads(items, f));
+    } else {
+        on_all_threads(items, &f);
+    }
+}
+
+/// [`for_each_dynamic`] on a worker of a pool of several threads.
+fn on_all_threads<I>(items: I, f: &(impl Fn(I::Item) + Sync))
+where
+    I: Iterator + Send,
+    I::Item: Send,
+{
+    let queue = std::sync::Mutex::new(items);
+    let work = || {
+        loop {
+            // (A panic in `f` leaves the lock unpoisoned: it is not held while `f` runs.)
+            let next = queue
+                .lock()
+                .unwrap_or_else(std::sync::PoisonError::into_inner)
+                .next();
+            match next {
+                Some(item) => f(item),
+                None => break,
+            }
+        }
+    };
+    let helpers = rayon::current_num_threads() - 1;
+    let running = AtomicUsize::new(helpers);
+    rayon::scope(|s| {
+        for _ in 0..helpers {
+            s.spawn(|_| {
+                work();
+                running.fetch_sub(1, Ordering::Release);
+            });
+        }
+        work();
+        // The helpers' last items, waited for here, spinning: rayon's own wait at the
+        // scope's end would sleep after some tens of microseconds. A helper job no other
+        // thread has taken yet is run here (`yield_now` takes this thread's own jobs
+        // first), and finds the queue empty.
+        while running.load(Ordering::Acquire) > 0 {
+            if rayon::yield_now() != Some(rayon::Yield::Executed) {
+                std::hint::spin_loop();
+            }
+        }
+    });
+}
+
 #[cfg(test)]
 mod tests {
     use super::{Counts, SPIN_ROUNDS, on_pool_awake_counted};
@@ -293,6 +371,68 @@ mod tests {
         let sizes = tasks(2, 1000);
         assert!(sizes.iter().all(|&k| (16..32).contains(&k)), "{sizes:?}");
         assert_eq!(tasks(1, 1000), vec![1000], "one thread: no split");
+    }
+
+    /// `for_each_dynamic`: every item exactly once, on one thread, on two from inside
+    /// the pool and from outside it; on two threads both take items (the first item
+    /// waits, at most 10 s, until a thread other than its own has run one, which only a
+    /// second taker can do); a panic in `f` reaches the caller and leaves the pool usable.
+    #[test]
+    fn dynamic_loops_run_every_item_once_on_every_thread() {
+        use super::for_each_dynamic;
+        // (Outside a pool it enters the global one with keepers, as the tests above do.)
+        let _one = ONE_AT_A_TIME
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner);
+        let once = |threads: usize, inside: bool| {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .expect("a pool");
+            let seen: Vec<AtomicUsize> = (0..500).map(|_| AtomicUsize::new(0)).collect();
+            let first_thread = AtomicUsize::new(usize::MAX);
+            let others = AtomicUsize::new(0);
+            let run = || {
+                for_each_dynamic(0..500usize, |k| {
+                    let me = rayon::current_thread_index().unwrap_or(usize::MAX - 1);
+                    if k == 0 {
+                        first_thread.store(me, Ordering::SeqCst);
+                        if threads > 1 {
+                            wait_for(&others, |o| o > 0);
+                        }
+                    } else if first_thread.load(Ordering::SeqCst) != me {
+                        others.fetch_add(1, Ordering::SeqCst);
+                    }
+                    seen[k].fetch_add(1, Ordering::Relaxed);
+                });
+            };
+            if inside {
+                pool.install(run);
+            } else {
+                // Outside any pool: the loop enters the global one.
+                run();
+            }
+            assert!(seen.iter().all(|c| c.load(Ordering::Relaxed) == 1));
+            others.load(Ordering::SeqCst)
+        };
+        assert_eq!(once(1, true), 0, "one thread: all in order on it");
+        assert!(once(2, true) > 0, "a second thread took items");
+        once(rayon::current_num_threads(), false);
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(2)
+            .build()
+            .expect("a pool");
+        let caught = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            pool.install(|| for_each_dynamic(0..100usize, |k| assert!(k != 50, "item 50")));
+        }));
+        assert!(caught.is_err(), "the panic reaches the caller");
+        let sum = AtomicUsize::new(0);
+        pool.install(|| {
+            for_each_dynamic(1..=10usize, |k| {
+                sum.fetch_add(k, Ordering::Relaxed);
+            })
+        });
+        assert_eq!(sum.into_inner(), 55);
     }
 
     /// Inside the pool `f` just runs, on the calling worker, with no keepers of its own

@@ -8,8 +8,8 @@ use super::cell::CellWorkspace;
 use super::partition::VoronoiPartition;
 use crate::delaunay::{Fan, Mesh};
 use crate::{ConvexPolygon, Point, Vector};
-use rayon::prelude::*;
 use std::ops::Range;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Sites per block of the cell pass (fixed: the same blocks, and results, for any thread
 /// count; 128, so that 1000 sites' 8 blocks balance on two threads where 2 of 512 did not).
@@ -285,10 +285,15 @@ impl VoronoiPartition {
                 .enumerate()
                 .all(|(c, block)| cx.block(block, ranks(c)))
         } else {
-            blocks
-                .par_iter_mut()
-                .enumerate()
-                .all(|(c, block)| cx.block(block, ranks(c)))
+            // Blocks taken by whichever thread is free (`for_each_dynamic`: no thread
+            // asleep in a join at the pass's end); after a failure the rest are skipped.
+            let complete = AtomicBool::new(true);
+            crate::for_each_dynamic(blocks.iter_mut().enumerate(), |(c, block)| {
+                if complete.load(Ordering::Relaxed) && !cx.block(block, ranks(c)) {
+                    complete.store(false, Ordering::Relaxed);
+                }
+            });
+            complete.into_inner()
         }
     }
 }
