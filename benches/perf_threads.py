@@ -72,7 +72,9 @@ def short(frame):
     return re.sub(r"\+0x[0-9a-f]+$", "", frame)[:110]
 
 
-def idle(path):
+def two_workers(path):
+    """Each timed sample's (time, innermost frame) by thread, and the two threads with the
+    most samples."""
     by = collections.defaultdict(list)
     for tid, t, frames in samples(path):
         if t is not None:
@@ -80,6 +82,11 @@ def idle(path):
     workers = sorted(by, key=lambda k: -len(by[k]))[:2]
     if len(workers) < 2:
         sys.exit("fewer than two threads with samples")
+    return by, workers
+
+
+def idle(path):
+    by, workers = two_workers(path)
     for idler, busy in ((workers[0], workers[1]), (workers[1], workers[0])):
         times = [t for t, _ in by[busy]]
         seen, n = collections.Counter(), 0
@@ -113,13 +120,7 @@ def switches(path):
 
 
 def timeline(path, start, window_ms):
-    by = collections.defaultdict(list)
-    for tid, t, frames in samples(path):
-        if t is not None:
-            by[tid].append((t, short(frames[0]) if frames else "?"))
-    workers = sorted(by, key=lambda k: -len(by[k]))[:2]
-    if len(workers) < 2:
-        sys.exit("fewer than two threads with samples")
+    by, workers = two_workers(path)
     events = sorted((t, w, top) for w in workers for t, top in by[w])
     t0 = events[min(len(events) - 1, int(len(events) * float(start)))][0]
     for t, w, top in events:
