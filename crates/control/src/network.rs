@@ -335,8 +335,8 @@ pub fn positions_in_region(
 const PARALLEL_MIN_ROBOTS: usize = 512;
 
 /// Robots per task of a split loop over the robots' cells (each a cell's integrals and
-/// law, about a microsecond): small, so that the loop's two threads finish within a few
-/// tens of microseconds of each other ([`ladybug_geometry::TasksOf::small_tasks_of`]).
+/// law, about a microsecond): small, so that its threads finish within a few tens of
+/// microseconds of each other ([`ladybug_geometry::for_each_dynamic`], `small_tasks_of`).
 pub const ROBOTS_PER_CELL_TASK: usize = 16;
 
 /// A validated non-adaptive run: the network, its stepper and its state. Set one up with

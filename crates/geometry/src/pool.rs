@@ -180,9 +180,9 @@ impl<I: IndexedParallelIterator> TasksOf for I {}
 /// join for the other's; after some tens of microseconds rayon puts it to sleep, and
 /// waking it (a futex, on this machine's virtual CPUs 50–100 µs) was a chain of two
 /// sleeps at the end of every 1000-robot step (`docs/performance.md`, fourteenth
-/// session). Here the other threads take the items in one spawned job each (the keepers
-/// of [`on_pool_awake`] pick them up at once), and the calling thread waits at the end
-/// for at most the item each is still running. Outside the pool the loop enters it
+/// session). Here the other threads take the items in one job each (the keepers of
+/// [`on_pool_awake`] pick them up at once), and the calling thread waits at the end,
+/// spinning, for at most the item each is still running. Outside the pool the loop enters it
 /// ([`on_pool_awake`]); on one thread it runs in order. What `f` does to an item must
 /// not depend on the thread (the workspace's loops write each item's own result).
 ///
@@ -231,24 +231,44 @@ where
     };
     let helpers = rayon::current_num_threads() - 1;
     let running = AtomicUsize::new(helpers);
-    rayon::scope(|s| {
-        for _ in 0..helpers {
-            s.spawn(|_| {
-                work();
-                running.fetch_sub(1, Ordering::Release);
-            });
+    // Counted down even when `f` panics on a helper, so that the wait below ends.
+    struct Done<'a>(&'a AtomicUsize);
+    impl Drop for Done<'_> {
+        fn drop(&mut self) {
+            self.0.fetch_sub(1, Ordering::Release);
         }
+    }
+    let helper = || {
+        let _done = Done(&running);
         work();
-        // The helpers' last items, waited for here, spinning: rayon's own wait at the
-        // scope's end would sleep after some tens of microseconds. A helper job no other
-        // thread has taken yet is run here (`yield_now` takes this thread's own jobs
-        // first), and finds the queue empty.
-        while running.load(Ordering::Acquire) > 0 {
-            if rayon::yield_now() != Some(rayon::Yield::Executed) {
-                std::hint::spin_loop();
+    };
+    // The helpers through `join` (its jobs live on the stack: no allocation per loop).
+    rayon::join(
+        || {
+            work();
+            // The helpers' last items, waited for here, spinning: rayon's own wait in the
+            // join would sleep after some tens of microseconds. Helpers no other thread
+            // has taken yet are run here (`yield_now` takes this thread's own jobs
+            // first), and find the queue empty.
+            while running.load(Ordering::Acquire) > 0 {
+                if rayon::yield_now() != Some(rayon::Yield::Executed) {
+                    std::hint::spin_loop();
+                }
             }
+        },
+        || spread(helpers, &helper),
+    );
+}
+
+/// `f` `k` times, split by `join` among whichever threads are free.
+fn spread(k: usize, f: &(impl Fn() + Sync)) {
+    match k {
+        0 => {}
+        1 => f(),
+        _ => {
+            rayon::join(|| spread(k / 2, f), || spread(k - k / 2, f));
         }
-    });
+    }
 }
 
 #[cfg(test)]
@@ -417,6 +437,7 @@ mod tests {
         };
         assert_eq!(once(1, true), 0, "one thread: all in order on it");
         assert!(once(2, true) > 0, "a second thread took items");
+        assert!(once(3, true) > 0, "two helpers (a join of two) took items");
         once(rayon::current_num_threads(), false);
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(2)

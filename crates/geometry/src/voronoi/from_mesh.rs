@@ -12,12 +12,12 @@ use std::ops::Range;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Sites per block of the cell pass (fixed: the same blocks, and results, for any thread
-/// count; 128, so that 1000 sites' 8 blocks balance on two threads where 2 of 512 did not).
-pub(super) const SITES_PER_BLOCK: usize = 128;
+/// count). 128 balanced a 1000-site pass better but allocated in steady state (docs).
+pub(super) const SITES_PER_BLOCK: usize = 512;
 
 /// From this many blocks (513 sites), and inside rayon's pool ([`crate::outside_pool`]),
 /// the cell pass splits (it pays from there with the workers kept awake).
-pub(super) const PARALLEL_MIN_BLOCKS: usize = 5;
+pub(super) const PARALLEL_MIN_BLOCKS: usize = 2;
 
 /// What every cell of the Delaunay route is computed from.
 struct MeshCells<'a> {
