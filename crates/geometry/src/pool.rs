@@ -182,8 +182,8 @@ impl<I: IndexedParallelIterator> TasksOf for I {}
 /// sleeps at the end of every 1000-robot step (`docs/performance.md`, fourteenth
 /// session). Here the other threads take the items in one job each (the keepers of
 /// [`on_pool_awake`] pick them up at once), and the calling thread waits at the end,
-/// spinning, for at most the item each is still running. Outside the pool the loop enters it
-/// ([`on_pool_awake`]); on one thread it runs in order. What `f` does to an item must
+/// spinning, for at most the item each is still running. Outside the pool the loop
+/// enters it ([`on_pool_awake`]); on one thread it runs in order. What `f` does to an item must
 /// not depend on the thread (the workspace's loops write each item's own result).
 ///
 /// ```
@@ -201,11 +201,10 @@ where
 {
     if rayon::current_num_threads() == 1 {
         items.for_each(f);
-    } else if rayon::current_thread_index().is_none() {
+    } else {
+        // Inside the pool `on_pool_awake` just runs the loop here.
         let f = &f;
         on_pool_awake(move || on_all_threads(items, f));
-    } else {
-        on_all_threads(items, &f);
     }
 }
 
