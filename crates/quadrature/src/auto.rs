@@ -280,9 +280,22 @@ pub(crate) fn choose(v: &[Point], scale: &DensityScale<'_>, tolerance: f64) -> O
     if !(shape.area > 0.0 && shape.size > 0.0 && scale.is_valid()) {
         return None;
     }
+    // Most cells: the series walk's decision, made certain by the tabulated series.
+    table::certain_choice(v, &shape, scale, tolerance)
+        .or_else(|| choose_by_series(v, &shape, scale, tolerance))
+}
+
+/// [`choose`] by the series walk ([`Sums`]) for every level, from the valid cell's
+/// `shape`.
+fn choose_by_series(
+    v: &[Point],
+    shape: &CellShape,
+    scale: &DensityScale<'_>,
+    tolerance: f64,
+) -> Option<Choice> {
     let mut best: Option<(usize, Choice)> = None;
     for levels in 0..=MAX_LEVELS {
-        let bound = match level_bound(v, &shape, scale, tolerance, levels) {
+        let bound = match level_bound(v, shape, scale, tolerance, levels) {
             // Large cells: each triangle with its own distances and shares (the whole-cell
             // bound pairs a term's share at the nearest triangle with φ's lower bound at
             // the farthest, a factor exp(spread)).
@@ -304,28 +317,14 @@ pub(crate) fn choose(v: &[Point], scale: &DensityScale<'_>, tolerance: f64) -> O
         };
         let per_triangle = shape.triangles << (2 * levels);
         let floor0 = shape.centroid_floor(levels, 0) + density_floor;
+        let test = DegreeTest {
+            levels,
+            per_triangle,
+            floor0,
+            tolerance,
+        };
         for degree in MIN_DEGREE..=30 {
-            let estimate = 3.0 * MODEL_CONSTANT * bound[degree as usize];
-            // (Cheap test first: the floor only grows with the points.)
-            if estimate > tolerance.max(floor0) {
-                continue;
-            }
-            let points = per_triangle * xiao_gimbutas(degree)?.points.len();
-            let floor = floor0 + U * points as f64 / 16.0;
-            // Below the floor the truncation need only match the round-off.
-            let at_floor = floor >= tolerance;
-            let met = if at_floor {
-                estimate <= floor
-            } else {
-                estimate + floor <= tolerance
-            };
-            if met {
-                let choice = Choice {
-                    degree,
-                    levels,
-                    estimate: estimate + floor,
-                    at_floor,
-                };
+            if let Some((points, choice)) = test.meets(degree, bound[degree as usize])? {
                 if best.is_none_or(|(p, _)| points < p) {
                     best = Some((points, choice));
                 }
@@ -343,6 +342,66 @@ pub(crate) fn choose(v: &[Point], scale: &DensityScale<'_>, tolerance: f64) -> O
     best.map(|(_, c)| c)
 }
 
+/// The degree loop's test at one level: whether the rule of a degree meets the tolerance
+/// when the bound's sum `Σ_j w_j S_j(d)` is `bound`.
+#[derive(Debug, Clone, Copy)]
+struct DegreeTest {
+    levels: u32,
+    per_triangle: usize,
+    /// The floor without the points' part.
+    floor0: f64,
+    tolerance: f64,
+}
+
+impl DegreeTest {
+    /// The rule's points and the choice when the estimate `3K·bound` (plus the floor, or
+    /// within the floor when the tolerance is below it) meets the tolerance; `Some(None)`
+    /// when it does not; `None` when there is no rule of that degree. The answer only
+    /// goes from met to not met as `bound` grows (every step is a monotone rounding).
+    fn meets(&self, degree: u32, bound: f64) -> Option<Option<(usize, Choice)>> {
+        let estimate = 3.0 * MODEL_CONSTANT * bound;
+        // (Cheap test first: the floor only grows with the points.)
+        if estimate > self.tolerance.max(self.floor0) {
+            return Some(None);
+        }
+        let points = self.per_triangle * xiao_gimbutas(degree)?.points.len();
+        let floor = self.floor0 + U * points as f64 / 16.0;
+        // Below the floor the truncation need only match the round-off.
+        let at_floor = floor >= self.tolerance;
+        let met = if at_floor {
+            estimate <= floor
+        } else {
+            estimate + floor <= self.tolerance
+        };
+        Some(met.then_some((
+            points,
+            Choice {
+                degree,
+                levels: self.levels,
+                estimate: estimate + floor,
+                at_floor,
+            },
+        )))
+    }
+}
+
+/// Where [`level_terms`] sends each relevant term of a cell: its rescaled width
+/// `t = ρ r/σ`, its distance `D` in units of σ, its share `w` and the bound's target
+/// (the series bound [`Sums`], or the table's [`table::Terms`]).
+trait TermSink {
+    fn term(&mut self, t: f64, dist: f64, w: f64, target: f64);
+}
+
+impl TermSink for Sums {
+    fn term(&mut self, t: f64, dist: f64, w: f64, target: f64) {
+        if t > REFINE_T {
+            self.add_refined(t, dist, w, target);
+        } else {
+            self.add(t, dist, w, target);
+        }
+    }
+}
+
 /// `Σ_j w_j S_j(d)` for `d = 0..=30` at `levels` (without the factor `3K`), the
 /// density's part of the floor, and the largest `(D_far² − D_near²)/(2σ²)` of a relevant
 /// term (how differently the fan's triangles see it); `None` if some relevant term is too
@@ -354,11 +413,26 @@ fn level_bound(
     tolerance: f64,
     levels: u32,
 ) -> Option<([f64; 31], f64, f64)> {
+    let mut sums = Sums::new();
+    let (density_floor, spread) = level_terms(v, shape, scale, tolerance, levels, &mut sums)?;
+    Some((sums.bound(), density_floor, spread))
+}
+
+/// The relevant terms of the cell at `levels`, each to `sink`; the density's part of the
+/// floor and the terms' largest `(D_far² − D_near²)/(2σ²)` (see [`level_bound`]), or `None`
+/// where [`level_bound`] is `None` (the sink then has seen only some of the terms).
+fn level_terms(
+    v: &[Point],
+    shape: &CellShape,
+    scale: &DensityScale<'_>,
+    tolerance: f64,
+    levels: u32,
+    sink: &mut impl TermSink,
+) -> Option<(f64, f64)> {
     let g = FanGeometry::of(shape, levels);
     // A term whose share times its whole series `S(0) = E[exp(t (D + Z))] =
     // exp(t D + t²/2)` is below this cannot move the bound (nor, at that share, the floor).
     let negligible = 1e-3 * tolerance.min(1e-12) / scale.terms.len().max(1) as f64;
-    let mut sums = Sums::new();
     let (mut density_floor, mut spread) = (0.0, 0.0f64);
     let mut usable = true;
     let target = tolerance / (3.0 * MODEL_CONSTANT);
@@ -389,14 +463,10 @@ fn level_bound(
             if !usable {
                 continue;
             }
-            if tj > REFINE_T {
-                sums.add_refined(tj, dj, wt.share, target);
-            } else {
-                sums.add(tj, dj, wt.share, target);
-            }
+            sink.term(tj, dj, wt.share, target);
         }
     })?;
-    usable.then(|| (sums.bound(), U * density_floor, spread))
+    usable.then_some((U * density_floor, spread))
 }
 
 /// A rule resolved for one cell by [`Rule::for_cell`]: what [`Rule::Auto`] chose there,
@@ -513,24 +583,9 @@ fn split<I: Integrand>(
     }
 }
 
-#[cfg(test)]
-mod decay_tests {
-    use super::{DECAY_TABLE, decay_bound, decay_bound_with};
-
-    #[test]
-    fn decay_bound_from_the_table_is_the_same() {
-        // Bit for bit over degrees, widths and distances on both sides of each early exit.
-        for d in 0..=30u32 {
-            for &t in &[1e-3, 0.05, 0.21, 0.3, 0.5, 0.9, 1.7, 3.0, 5.9] {
-                for &dist in &[0.0, 0.3, 1.0, 2.5, 4.0, 7.5, 11.0] {
-                    let a = decay_bound(d, t, dist);
-                    let b = decay_bound_with(&DECAY_TABLE[d as usize], t, t.ln(), dist);
-                    assert_eq!(a.to_bits(), b.to_bits(), "d {d}, t {t}, dist {dist}");
-                }
-            }
-        }
-    }
-}
+/// The series bound from a table, for the plain fan of cells narrow against σ.
+#[path = "auto_table.rs"]
+mod table;
 
 /// The series bound against independently computed terms (its own file: auto.rs holds
 /// the rule).

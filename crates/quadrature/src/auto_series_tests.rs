@@ -1,13 +1,13 @@
 //! Tests of the accuracy-driven rule's series bound ([`super::Sums`]) against terms
-//! computed independently of its recurrence.
+//! computed independently of its recurrence, and of the closed-form decay bound's table.
 
-use super::{REFINE_T, SERIES, Sums, decay_bound};
+use super::{DECAY_TABLE, REFINE_T, SERIES, Sums, decay_bound, decay_bound_with};
 
 /// The terms `c_n = Ĥₙ(D) tⁿ/n!` from `Ĥₙ(D) = E[(D + Z)ⁿ] = Σ_k C(n, 2k) D^{n−2k}
 /// (2k − 1)!!` (spec/quadrature.md), i.e. `c_n = Σ_k (tD)^{n−2k}/(n−2k)! · (t²/2)^k/k!`:
 /// the Cauchy product of the series of `e^{tD}` and `e^{t²/2}`, independent of the
 /// library's three-term recurrence. The first `count` terms.
-fn terms(t: f64, dist: f64, count: usize) -> Vec<f64> {
+pub(super) fn terms(t: f64, dist: f64, count: usize) -> Vec<f64> {
     let series = |x: f64| {
         let mut a = vec![1.0f64; count];
         for j in 1..count {
@@ -74,4 +74,19 @@ fn series_bound_is_the_tail_of_the_series() {
     // What makes the wide terms' check discriminating: the closed form is the
     // smaller bound somewhere.
     assert!(cauchy_active > 0, "the Cauchy estimate never applies");
+}
+
+/// [`super::decay_bound`] from its table row is the same bits.
+#[test]
+fn decay_bound_from_the_table_is_the_same() {
+    // Bit for bit over degrees, widths and distances on both sides of each early exit.
+    for d in 0..=30u32 {
+        for &t in &[1e-3, 0.05, 0.21, 0.3, 0.5, 0.9, 1.7, 3.0, 5.9] {
+            for &dist in &[0.0, 0.3, 1.0, 2.5, 4.0, 7.5, 11.0] {
+                let a = decay_bound(d, t, dist);
+                let b = decay_bound_with(&DECAY_TABLE[d as usize], t, t.ln(), dist);
+                assert_eq!(a.to_bits(), b.to_bits(), "d {d}, t {t}, dist {dist}");
+            }
+        }
+    }
 }
