@@ -268,6 +268,29 @@ proptest! {
         if q.signed_distance(p) >= 0.0 { prop_assert_eq!(c, p); }
         prop_assert!(((p - c).norm() - q.signed_distance(p).min(0.0).abs()).abs() <= 1e-12 * q.scale());
     }
+
+    /// `contains` is its definition, `signed_distance(p) ≥ −tolerance` (its shortcut for
+    /// points inside every edge's line changes no answer): points around the polygon, its
+    /// vertices, points on an edge (cross products 0 up to rounding) and beside it at a
+    /// fraction of the tolerance either way, and at several tolerances either way.
+    #[test]
+    fn containment_is_the_signed_distance_test(
+        q in convex_polygon(), x in -2.0f64..2.0, y in -2.0f64..2.0, s in 0.0f64..1.0,
+        k in 0usize..64,
+    ) {
+        let tol = q.boundary_tolerance();
+        let v = q.vertices();
+        let (a, b) = (v[k % v.len()], v[(k + 1) % v.len()]);
+        let on = a + (b - a) * s;
+        let out = Vector::new(b.y - a.y, a.x - b.x).normalize();
+        let mut points = vec![Point::new(x, y), a, on];
+        for f in [-3.0, -1.0, -0.5, 0.5, 1.0, 3.0] {
+            points.push(on + out * (f * tol));
+        }
+        for p in points {
+            prop_assert_eq!(q.contains(p), q.signed_distance(p) >= -tol, "{:?}", p);
+        }
+    }
 }
 
 #[test]

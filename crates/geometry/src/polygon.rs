@@ -375,7 +375,9 @@ impl ConvexPolygon {
     /// Whether `p` is in the closed polygon, counting points within
     /// `Tolerances::boundary × scale` outside the boundary as inside.
     pub fn contains(&self, p: Point) -> bool {
-        self.signed_distance(p) >= -self.boundary_tolerance()
+        // (Most calls: a robot inside Q, known without the distance's roots and divisions.)
+        inside_every_line(self.vertices(), p)
+            || self.signed_distance(p) >= -self.boundary_tolerance()
     }
 
     /// Whether `p` lies within `Tolerances::boundary × scale` of the boundary (either side).
@@ -449,4 +451,17 @@ fn first_crossing(pts: &[(Point, usize)]) -> Option<(usize, usize)> {
         }
     }
     None
+}
+
+/// Whether `p` is on the inner side of, or on, the line of every edge of the convex
+/// polygon `v` (counter-clockwise): then it is in the polygon, and its signed distance
+/// (the smallest of `cross(d, p − a)/‖d‖` over the edges) is not negative, since each
+/// quotient has its cross product's sign. The same answer as `signed_distance(p) ≥ 0`
+/// where this is `true` (where it is `false`, the distance decides).
+fn inside_every_line(v: &[Point], p: Point) -> bool {
+    let n = v.len();
+    (0..n).all(|k| {
+        let a = v[k];
+        cross(v[if k + 1 < n { k + 1 } else { 0 }] - a, p - a) >= 0.0
+    })
 }
