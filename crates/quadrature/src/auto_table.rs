@@ -48,6 +48,11 @@ const SUMMED: usize = 160;
 /// interpolation, and of the walk itself (at most 40 recurrence steps and 70 positive
 /// additions): a few hundred units of round-off each, 1e-12 ≈ 4500 u.
 const SLACK: f64 = 1e-12;
+/// Degrees probed in turn before the scan (each failed, with every degree below it, from
+/// its lower end moves the scan past it): the plain fans of 10³–10⁵ robots need degrees
+/// 4–12 at 1e-10 (`docs/quadrature.md`).
+const PROBES: [u32; 3] = [5, 8, 11];
+
 /// Below this tolerance the table is not used (its margins are relative; a target near
 /// the subnormal range would not be).
 const MIN_TOLERANCE: f64 = 1e-200;
@@ -247,12 +252,28 @@ pub(super) fn certain_choice(
         floor0: shape.centroid_floor(0, 0) + density_floor,
         tolerance,
     };
-    // t_j^{d−1} for the first degree.
+    // Skip what a probe fails for every degree up to it: the walk's sum at a lower
+    // degree is at least its series there, at least the series at the probe (the tails
+    // shrink with the degree), at least the probe's lower end; and an estimate above the
+    // tolerance and the floor without points fails the degree test's first comparison.
+    let mut start = MIN_DEGREE;
     let mut powers = [0.0; MAX_TERMS];
-    for (p, t) in powers.iter_mut().zip(terms.live()) {
-        *p = t.t.powi(MIN_DEGREE as i32 - 1);
+    for probe in PROBES {
+        for (p, t) in powers.iter_mut().zip(terms.live()) {
+            *p = t.t.powi(probe as i32);
+        }
+        let low = 3.0 * MODEL_CONSTANT * ((1.0 - SLACK) * terms.lower(probe as usize, &powers));
+        if low > test.tolerance.max(test.floor0) {
+            start = probe + 1;
+        } else {
+            break;
+        }
     }
-    for degree in MIN_DEGREE..=MAX_DEGREE as u32 {
+    // t_j^{d−1} for the first degree.
+    for (p, t) in powers.iter_mut().zip(terms.live()) {
+        *p = t.t.powi(start as i32 - 1);
+    }
+    for degree in start..=MAX_DEGREE as u32 {
         terms.raise(&mut powers);
         let d = degree as usize;
         // Failed from below: the walk fails it too (the usual case below the answer).
