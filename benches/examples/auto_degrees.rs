@@ -3,30 +3,80 @@
 //! for the paper's density (eq. 11): how many cells get each (degree, subdivision levels),
 //! and how many fall back to the adaptive rule, with the mean number of evaluations per
 //! cell against degree 8's:
-//! `cargo run --release -p ladybug-benches --example auto_degrees -- N`.
+//! `cargo run --release -p ladybug-benches --example auto_degrees -- N [oracle]`.
+//! With `oracle`, also the smallest plain-fan degree that actually meets the tolerance on
+//! each cell (centroid error over the cell's size, twice its largest distance from the
+//! robot, and the mass error relative, against the exact Gaussian integrals of
+//! `ladybug_testkit::gaussian_exact`): what a perfect a-priori rule would evaluate, the
+//! most a sharper bound could save.
 use ladybug_benches::uniform_unit_square;
 use ladybug_control::{GaussianMixture, SensoryFunction};
-use ladybug_geometry::{ConvexPolygon, VoronoiPartition};
+use ladybug_geometry::{ConvexPolygon, Point, PolygonView, Vector, VoronoiPartition};
 use ladybug_quadrature::triangle_tables::xiao_gimbutas;
-use ladybug_quadrature::{DEFAULT_TOLERANCE, Rule};
+use ladybug_quadrature::{DEFAULT_TOLERANCE, Rule, coverage_moments};
+use ladybug_testkit::gaussian_exact;
 use std::collections::BTreeMap;
+
+/// The paper's σ and centres (eq. 11), as `GaussianMixture::paper()` has them.
+const SIGMA: f64 = 0.18;
+const MEANS: [(f64, f64); 2] = [(1.0 / 6.0, 1.0 / 6.0), (5.0 / 6.0, 5.0 / 6.0)];
+
+/// The exact mass and centroid of eq. 11 on a cell.
+fn exact(cell: PolygonView<'_>) -> (f64, Point) {
+    let norm = 100.0 / (SIGMA * (2.0 * std::f64::consts::PI).sqrt());
+    let (mut m, mut l) = (0.0, Vector::zeros());
+    for (x, y) in MEANS {
+        let mu = Point::new(x, y);
+        m += norm * gaussian_exact::mass(cell.vertices(), mu, SIGMA);
+        l += norm * gaussian_exact::first_moment(cell.vertices(), mu, SIGMA);
+    }
+    (m, Point::from(l / m))
+}
+
+/// The smallest degree (2..=30, plain fan) whose centroid and mass errors on `cell` are
+/// within `tolerance` (as `docs/quadrature.md` measures them), if any.
+fn smallest_sufficient_degree(
+    cell: PolygonView<'_>,
+    robot: Point,
+    phi: &GaussianMixture,
+    tolerance: f64,
+) -> Option<u32> {
+    let (mass, centroid) = exact(cell);
+    let size = 2.0 * cell.max_distance_from(robot);
+    (2..=30).find(|&d| {
+        let rule = Rule::triangle(d).expect("a tabulated degree");
+        let got = coverage_moments(cell, robot, &rule, |q| phi.value(q)).expect("a valid cell");
+        (got.centroid - centroid).norm() / size <= tolerance
+            && ((got.mass - mass) / mass).abs() <= tolerance
+    })
+}
 
 fn main() {
     let n: usize = std::env::args()
         .nth(1)
         .map_or(1000, |a| a.parse().expect("integer"));
+    let oracle = std::env::args().nth(2).is_some_and(|a| a == "oracle");
     let q = ConvexPolygon::unit_square();
-    let cells = VoronoiPartition::new(&q, &uniform_unit_square(n, 3)).expect("partition");
+    let robots = uniform_unit_square(n, 3);
+    let cells = VoronoiPartition::new(&q, &robots).expect("partition");
     let phi = GaussianMixture::paper();
     let scale = phi.length_scales().expect("Gaussian terms");
     let auto = Rule::auto(DEFAULT_TOLERANCE).expect("valid");
     let points = |degree: u32| xiao_gimbutas(degree).expect("degree").points.len();
     let mut chosen: BTreeMap<(u32, u32), usize> = BTreeMap::new();
+    let mut sufficient: BTreeMap<u32, usize> = BTreeMap::new();
     let (mut adaptive, mut auto_points, mut d8_points) = (0usize, 0usize, 0usize);
+    let mut oracle_points = 0usize;
     for i in 0..n {
         let cell = cells.cell(i);
         let triangles = cell.vertices().len() - 2;
         d8_points += triangles * points(8);
+        if oracle {
+            let d = smallest_sufficient_degree(cell, robots[i], &phi, DEFAULT_TOLERANCE)
+                .expect("degree 30 suffices on these cells");
+            *sufficient.entry(d).or_default() += 1;
+            oracle_points += triangles * points(d);
+        }
         match auto.for_cell(cell, Some(&scale)) {
             Rule::Cell(r) if r.choice().is_some() => {
                 let c = r.choice().expect("a fixed rule");
@@ -42,4 +92,10 @@ fn main() {
         auto_points as f64 / (n - adaptive).max(1) as f64,
         d8_points as f64 / n as f64
     );
+    if oracle {
+        println!(
+            "  smallest sufficient degree -> cells: {sufficient:?}; points per cell {:.1}",
+            oracle_points as f64 / n as f64
+        );
+    }
 }
