@@ -67,12 +67,12 @@ fn main() {
     let mut sufficient: BTreeMap<u32, usize> = BTreeMap::new();
     let (mut adaptive, mut auto_points, mut d8_points) = (0usize, 0usize, 0usize);
     let mut oracle_points = 0usize;
-    for i in 0..n {
+    for (i, &robot) in robots.iter().enumerate() {
         let cell = cells.cell(i);
         let triangles = cell.vertices().len() - 2;
         d8_points += triangles * points(8);
         if oracle {
-            let d = smallest_sufficient_degree(cell, robots[i], &phi, DEFAULT_TOLERANCE)
+            let d = smallest_sufficient_degree(cell, robot, &phi, DEFAULT_TOLERANCE)
                 .expect("degree 30 suffices on these cells");
             *sufficient.entry(d).or_default() += 1;
             oracle_points += triangles * points(d);
