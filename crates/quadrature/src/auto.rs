@@ -359,11 +359,11 @@ impl DegreeTest {
     /// when it does not; `None` when there is no rule of that degree. The answer only
     /// goes from met to not met as `bound` grows (every step is a monotone rounding).
     fn meets(&self, degree: u32, bound: f64) -> Option<Option<(usize, Choice)>> {
-        let estimate = 3.0 * MODEL_CONSTANT * bound;
         // (Cheap test first: the floor only grows with the points.)
-        if estimate > self.tolerance.max(self.floor0) {
+        if self.fails_before_points(bound) {
             return Some(None);
         }
+        let estimate = estimate(bound);
         let points = self.per_triangle * xiao_gimbutas(degree)?.points.len();
         let floor = self.floor0 + U * points as f64 / 16.0;
         // Below the floor the truncation need only match the round-off.
@@ -383,6 +383,25 @@ impl DegreeTest {
             },
         )))
     }
+}
+
+impl DegreeTest {
+    /// Whether `bound` fails the test's first comparison, its estimate above both the
+    /// tolerance and the floor without points (as every larger bound does, at any degree
+    /// of this level).
+    fn fails_before_points(&self, bound: f64) -> bool {
+        estimate(bound) > self.tolerance.max(self.floor0)
+    }
+}
+
+/// The a-priori estimate `3K Σ_j w_j S_j(d)` from the bound's sum.
+fn estimate(bound: f64) -> f64 {
+    3.0 * MODEL_CONSTANT * bound
+}
+
+/// The sum `Σ_j w_j S_j(d)` whose estimate is `tolerance`.
+fn target(tolerance: f64) -> f64 {
+    tolerance / (3.0 * MODEL_CONSTANT)
 }
 
 /// Where [`level_terms`] sends each relevant term of a cell: its rescaled width
@@ -435,7 +454,7 @@ fn level_terms(
     let negligible = 1e-3 * tolerance.min(1e-12) / scale.terms.len().max(1) as f64;
     let (mut density_floor, mut spread) = (0.0, 0.0f64);
     let mut usable = true;
-    let target = tolerance / (3.0 * MODEL_CONSTANT);
+    let target = target(tolerance);
     g.term_chunks(v, scale, |terms, weights| {
         for (term, wt) in terms.iter().zip(weights) {
             let (tj, dj) = (RHO * g.radius / term.sigma, wt.distance / term.sigma);

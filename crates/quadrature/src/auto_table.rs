@@ -20,7 +20,7 @@
 //!   `G_d(t, D) = a_d(D) + t G_{d+1}(t, D)`, with `δ = D − D_j` and tangents (below a
 //!   convex function) in `D`: `G_d(t, D) ≥ a_d(D_j) + δ a_{d−1}(D_j) + t (G_{d+1}(t_i, D_j)
 //!   + δ G_d(t_i, D_j))`.
-use super::{Choice, DegreeTest, MIN_DEGREE, MODEL_CONSTANT, REFINE_T, TermSink, level_terms};
+use super::{Choice, DegreeTest, MIN_DEGREE, REFINE_T, TermSink, level_terms, target};
 use crate::floor::CellShape;
 use crate::scale::DensityScale;
 use ladybug_geometry::Point;
@@ -212,6 +212,23 @@ impl Terms {
     }
 }
 
+/// The cell's relevant terms and the density's part of its floor, where the table
+/// applies: the plain fan's whole-cell bound of series terms alone, every term within
+/// the table, a tolerance within its margins. `None`: the walk's cell.
+fn in_range(
+    v: &[Point],
+    shape: &CellShape,
+    scale: &DensityScale<'_>,
+    tolerance: f64,
+) -> Option<(Terms, f64)> {
+    if tolerance.is_nan() || tolerance < MIN_TOLERANCE {
+        return None;
+    }
+    let mut terms = Terms::new(&TABLE);
+    let (density_floor, spread) = level_terms(v, shape, scale, tolerance, 0, &mut terms)?;
+    (terms.fits && !(spread > 1.0 && v.len() > 3)).then_some((terms, density_floor))
+}
+
 /// The choice [`super::choose`] makes for the cell with vertices `v` when the table
 /// makes it certain: the plain fan, relevant terms all in the table's range, a whole-cell
 /// bound (no triangle-by-triangle refinement), and a degree `d ≤ 20` whose estimate from
@@ -232,16 +249,9 @@ pub(super) fn certain_choice(
     scale: &DensityScale<'_>,
     tolerance: f64,
 ) -> Option<Choice> {
-    if tolerance.is_nan() || tolerance < MIN_TOLERANCE {
-        return None;
-    }
-    let table: &'static Table = &TABLE;
-    let mut terms = Terms::new(table);
-    let (density_floor, spread) = level_terms(v, shape, scale, tolerance, 0, &mut terms)?;
-    if !terms.fits || (spread > 1.0 && v.len() > 3) {
-        return None;
-    }
-    let target = tolerance / (3.0 * MODEL_CONSTANT);
+    let (terms, density_floor) = in_range(v, shape, scale, tolerance)?;
+    let table = terms.table;
+    let target = target(tolerance);
     let excess: f64 = terms
         .live()
         .map(|t| 1.001e-3 * target + t.w * table.rest_at_40)
@@ -262,8 +272,7 @@ pub(super) fn certain_choice(
         for (p, t) in powers.iter_mut().zip(terms.live()) {
             *p = t.t.powi(probe as i32);
         }
-        let low = 3.0 * MODEL_CONSTANT * ((1.0 - SLACK) * terms.lower(probe as usize, &powers));
-        if low > test.tolerance.max(test.floor0) {
+        if test.fails_before_points((1.0 - SLACK) * terms.lower(probe as usize, &powers)) {
             start = probe + 1;
         } else {
             break;
@@ -351,6 +360,7 @@ mod tests {
                 }
             }
         }
+        eprintln!("widest bracket: {widest:.3}×");
         assert!(widest > 1.0, "the bounds are two-sided");
     }
 
@@ -419,9 +429,11 @@ mod tests {
     /// densities at tolerances 1e-6, 1e-10 and 1e-13 (near the cells' round-off floor):
     /// wherever the table decides, it is the walk's decision (degree, levels and whether
     /// at the floor), with an estimate at least the walk's and at most 1.2 times it plus
-    /// the margins (a hundredth of the tolerance for ten terms); and from 1000 robots at 1e-10 it decides
-    /// for at least 90% of the cells (what makes it pay: measured 97% and 95%). Some
-    /// cells of every case are left to the walk, so the undecided branch runs too.
+    /// the margins (a hundredth of the tolerance for ten terms); and from 1000 robots at
+    /// 1e-10 it decides for at least 90% of the cells (what makes it pay). Some cells of
+    /// every case are left to the walk, so the undecided branch runs too. Prints, per
+    /// case, the cells decided, outside the table's range and undecided within it
+    /// (`-- --nocapture`).
     #[test]
     fn the_table_decides_as_the_walk_does() {
         let q = ConvexPolygon::unit_square();
@@ -435,7 +447,7 @@ mod tests {
                     terms: &terms,
                 };
                 for (k, tolerance) in [1e-6, 1e-10, 1e-13].into_iter().enumerate() {
-                    let mut here = 0usize;
+                    let (mut here, mut outside) = (0usize, 0usize);
                     for i in 0..n {
                         let cell = v.cell(i).vertices();
                         let shape = CellShape::of(cell);
@@ -443,6 +455,9 @@ mod tests {
                             choose_by_series(cell, &shape, &scale, tolerance);
                         let Some(fast) = super::certain_choice(cell, &shape, &scale, tolerance)
                         else {
+                            if super::in_range(cell, &shape, &scale, tolerance).is_none() {
+                                outside += 1;
+                            }
                             continue;
                         };
                         let walk = walk.expect("the walk chooses where the table does");
@@ -461,6 +476,11 @@ mod tests {
                         );
                         here += 1;
                     }
+                    eprintln!(
+                        "{name}, n {n}, tol {tolerance:e}: decided {here}, outside the \
+                         table's range {outside}, undecided within it {}",
+                        n - here - outside
+                    );
                     assert!(here < n, "{name}, n {n}, tol {tolerance:e}: none undecided");
                     if n >= 1000 && k == 1 {
                         assert!(
