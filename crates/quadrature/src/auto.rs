@@ -342,68 +342,6 @@ fn choose_by_series(
     best.map(|(_, c)| c)
 }
 
-/// The degree loop's test at one level: whether the rule of a degree meets the tolerance
-/// when the bound's sum `Σ_j w_j S_j(d)` is `bound`.
-#[derive(Debug, Clone, Copy)]
-struct DegreeTest {
-    levels: u32,
-    per_triangle: usize,
-    /// The floor without the points' part.
-    floor0: f64,
-    tolerance: f64,
-}
-
-impl DegreeTest {
-    /// The rule's points and the choice when the estimate `3K·bound` (plus the floor, or
-    /// within the floor when the tolerance is below it) meets the tolerance; `Some(None)`
-    /// when it does not; `None` when there is no rule of that degree. The answer only
-    /// goes from met to not met as `bound` grows (every step is a monotone rounding).
-    fn meets(&self, degree: u32, bound: f64) -> Option<Option<(usize, Choice)>> {
-        // (Cheap test first: the floor only grows with the points.)
-        if self.fails_before_points(bound) {
-            return Some(None);
-        }
-        let estimate = estimate(bound);
-        let points = self.per_triangle * xiao_gimbutas(degree)?.points.len();
-        let floor = self.floor0 + U * points as f64 / 16.0;
-        // Below the floor the truncation need only match the round-off.
-        let at_floor = floor >= self.tolerance;
-        let met = if at_floor {
-            estimate <= floor
-        } else {
-            estimate + floor <= self.tolerance
-        };
-        Some(met.then_some((
-            points,
-            Choice {
-                degree,
-                levels: self.levels,
-                estimate: estimate + floor,
-                at_floor,
-            },
-        )))
-    }
-}
-
-impl DegreeTest {
-    /// Whether `bound` fails the test's first comparison, its estimate above both the
-    /// tolerance and the floor without points (as every larger bound does, at any degree
-    /// of this level).
-    fn fails_before_points(&self, bound: f64) -> bool {
-        estimate(bound) > self.tolerance.max(self.floor0)
-    }
-}
-
-/// The a-priori estimate `3K Σ_j w_j S_j(d)` from the bound's sum.
-fn estimate(bound: f64) -> f64 {
-    3.0 * MODEL_CONSTANT * bound
-}
-
-/// The sum `Σ_j w_j S_j(d)` whose estimate is `tolerance`.
-fn target(tolerance: f64) -> f64 {
-    tolerance / (3.0 * MODEL_CONSTANT)
-}
-
 /// Where [`level_terms`] sends each relevant term of a cell: its rescaled width
 /// `t = ρ r/σ`, its distance `D` in units of σ, its share `w` and the bound's target
 /// (the series bound [`Sums`], or the table's [`table::Terms`]).
@@ -601,6 +539,11 @@ fn split<I: Integrand>(
         split(f, t, tri, levels - 1, bounds, out);
     }
 }
+
+/// The degree loop's test.
+#[path = "auto_degree.rs"]
+mod degree;
+use degree::{DegreeTest, target};
 
 /// The series bound from a table, for the plain fan of cells narrow against σ.
 #[path = "auto_table.rs"]
