@@ -212,21 +212,24 @@ impl Terms {
     }
 }
 
-/// The cell's relevant terms and the density's part of its floor, where the table
-/// applies: the plain fan's whole-cell bound of series terms alone, every term within
-/// the table, a tolerance within its margins. `None`: the walk's cell.
+/// The cell's relevant terms into `terms` (empty) and the density's part of its floor,
+/// where the table applies: the plain fan's whole-cell bound of series terms alone, every
+/// term within the table, a tolerance within its margins. `None`: the walk's cell.
+///
+/// (`terms` is the caller's: returned by value, its 2.5 KiB were copied once per cell,
+/// `memmove` at 5% of a 1000-robot run's samples.)
 fn in_range(
     v: &[Point],
     shape: &CellShape,
     scale: &DensityScale<'_>,
     tolerance: f64,
-) -> Option<(Terms, f64)> {
+    terms: &mut Terms,
+) -> Option<f64> {
     if tolerance.is_nan() || tolerance < MIN_TOLERANCE {
         return None;
     }
-    let mut terms = Terms::new(&TABLE);
-    let (density_floor, spread) = level_terms(v, shape, scale, tolerance, 0, &mut terms)?;
-    (terms.fits && !(spread > 1.0 && v.len() > 3)).then_some((terms, density_floor))
+    let (density_floor, spread) = level_terms(v, shape, scale, tolerance, 0, terms)?;
+    (terms.fits && !(spread > 1.0 && v.len() > 3)).then_some(density_floor)
 }
 
 /// The choice [`super::choose`] makes for the cell with vertices `v` when the table
@@ -249,7 +252,8 @@ pub(super) fn certain_choice(
     scale: &DensityScale<'_>,
     tolerance: f64,
 ) -> Option<Choice> {
-    let (terms, density_floor) = in_range(v, shape, scale, tolerance)?;
+    let mut terms = Terms::new(&TABLE);
+    let density_floor = in_range(v, shape, scale, tolerance, &mut terms)?;
     let table = terms.table;
     let target = target(tolerance);
     let excess: f64 = terms
@@ -455,7 +459,15 @@ mod tests {
                             choose_by_series(cell, &shape, &scale, tolerance);
                         let Some(fast) = super::certain_choice(cell, &shape, &scale, tolerance)
                         else {
-                            if super::in_range(cell, &shape, &scale, tolerance).is_none() {
+                            if super::in_range(
+                                cell,
+                                &shape,
+                                &scale,
+                                tolerance,
+                                &mut Terms::new(&TABLE),
+                            )
+                            .is_none()
+                            {
                                 outside += 1;
                             }
                             continue;
