@@ -216,8 +216,11 @@ impl Terms {
 /// where the table applies: the plain fan's whole-cell bound of series terms alone, every
 /// term within the table, a tolerance within its margins. `None`: the walk's cell.
 ///
-/// (`terms` is the caller's: returned by value, its 2.5 KiB were copied once per cell,
-/// `memmove` at 5% of a 1000-robot run's samples.)
+/// (`terms` is the caller's and this is not inlined: returned by value, or inlined into
+/// [`certain_choice`], its 2.3 KiB were copied two or three times per cell, `memcpy` at
+/// 5% of a 1000-robot run's samples; `objdump -d` of the binary shows whether a `memcpy`
+/// of `0x908` bytes is back.)
+#[inline(never)]
 fn in_range(
     v: &[Point],
     shape: &CellShape,
