@@ -27,9 +27,21 @@ impl CellWorkspace {
     }
 
     pub(super) fn reset(&mut self, region: &ConvexPolygon, p: Point) {
-        self.vertices.clear();
-        self.sources.clear();
-        // Room for cells of high degree, so that a new largest cell does not allocate.
+        // Every list emptied first (candidates left by an error, `clip_candidates`
+        // returning early, must not leak into the next cell), then room for cells of
+        // high degree, so that a new largest cell does not allocate. (`reserve` counts
+        // from the length: with the previous cell's scratch still in `values`, `keys` and
+        // the `tmp_` lists it grew them now and then in steady state, `tests/allocations.rs`
+        // with blocks of 128 sites.)
+        for v in [&mut self.vertices, &mut self.tmp_vertices] {
+            v.clear();
+        }
+        for s in [&mut self.sources, &mut self.tmp_sources] {
+            s.clear();
+        }
+        self.values.clear();
+        self.candidates.clear();
+        self.keys.clear();
         let room = region.vertices().len() + 64;
         for v in [&mut self.vertices, &mut self.tmp_vertices] {
             v.reserve(room);
@@ -40,9 +52,6 @@ impl CellWorkspace {
         self.values.reserve(room);
         self.candidates.reserve(64);
         self.keys.reserve(64);
-        // Candidates left by an error (`clip_candidates` returns early) must not leak
-        // into the next cell.
-        self.candidates.clear();
         self.vertices.extend_from_slice(region.vertices());
         self.sources
             .extend((0..region.vertices().len()).map(EdgeSource::Boundary));
