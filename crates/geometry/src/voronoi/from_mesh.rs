@@ -12,12 +12,15 @@ use std::ops::Range;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Sites per block of the cell pass (fixed: the same blocks, and results, for any thread
-/// count). 128 balanced a 1000-site pass better but allocated in steady state (docs).
-pub(super) const SITES_PER_BLOCK: usize = 512;
+/// count). Small enough that the blocks balance on two threads: with 512, a 1000-site
+/// partition had two blocks, one per thread, and the thread with the cheaper one waited
+/// for the other (`docs/performance.md`, fourteenth and sixteenth sessions).
+pub(super) const SITES_PER_BLOCK: usize = 128;
 
 /// From this many blocks (513 sites), and inside rayon's pool ([`crate::outside_pool`]),
-/// the cell pass splits (it pays from there with the workers kept awake).
-pub(super) const PARALLEL_MIN_BLOCKS: usize = 2;
+/// the cell pass splits: it pays from there with the workers kept awake (measured with
+/// blocks of 512, from two blocks).
+pub(super) const PARALLEL_MIN_BLOCKS: usize = 5;
 
 /// What every cell of the Delaunay route is computed from.
 struct MeshCells<'a> {
