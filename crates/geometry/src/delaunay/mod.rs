@@ -36,14 +36,16 @@ mod update;
 
 use crate::{ConvexPolygon, HalfPlane, Point, Vector};
 use predicates::{circumcentre_checked, orient};
-use rayon::prelude::*;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// Below this many triangles, or outside the pool ([`crate::outside_pool`]), the passes run
 /// on the calling thread (split, they pay from here with [`crate::on_pool_awake`]'s keepers).
 const PARALLEL_MIN_TRIANGLES: usize = 1024;
 
 /// Triangles per parallel task of the per-triangle passes (fixed, so that the work is
-/// split the same way whatever the thread count).
+/// split the same way whatever the thread count). The passes take their tasks with
+/// [`crate::for_each_dynamic`] (no thread waits inside a join, where rayon puts it to
+/// sleep), and reduce order-independently (a minimum, a sum, an or, through atomics).
 const TRIANGLES_PER_TASK: usize = 512;
 
 /// Why the triangulation cannot be used.
@@ -253,11 +255,18 @@ impl Mesh {
         let failed = if ntri < PARALLEL_MIN_TRIANGLES || crate::outside_pool() {
             run(0, tris, &mut self.centres)
         } else {
-            tris.par_chunks(TRIANGLES_PER_TASK)
-                .zip(self.centres.par_chunks_mut(TRIANGLES_PER_TASK))
-                .enumerate()
-                .filter_map(|(c, (t, out))| run(c * TRIANGLES_PER_TASK, t, out))
-                .min()
+            let first = AtomicUsize::new(usize::MAX);
+            crate::for_each_dynamic(
+                tris.chunks(TRIANGLES_PER_TASK)
+                    .zip(self.centres.chunks_mut(TRIANGLES_PER_TASK))
+                    .enumerate(),
+                |(c, (t, out))| {
+                    if let Some(t) = run(c * TRIANGLES_PER_TASK, t, out) {
+                        first.fetch_min(t, Ordering::Relaxed);
+                    }
+                },
+            );
+            Some(first.into_inner()).filter(|&t| t != usize::MAX)
         };
         if let Some(t) = failed {
             return Err(self.why_failed(t, coincident2));

@@ -29,7 +29,7 @@ use super::{
     GHOST, Mesh, NEXT, PARALLEL_MIN_TRIANGLES, PREV, TRIANGLES_PER_TASK, Tri, Unusable, split,
 };
 use crate::{ConvexPolygon, Point};
-use rayon::prelude::*;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 /// A slot of `Mesh::tris` that holds no triangle (freed by a removal, not yet reused).
 pub(super) const DEAD: [u32; 3] = [GHOST; 3];
@@ -121,13 +121,19 @@ impl Mesh {
         let moved = if n < PARALLEL_MIN_TRIANGLES / 2 || crate::outside_pool() {
             gather(0, &mut m.next, &mut m.disp2)
         } else {
-            let run = TRIANGLES_PER_TASK;
-            m.next
-                .par_chunks_mut(run)
-                .zip(m.disp2.par_chunks_mut(run))
-                .enumerate()
-                .map(|(c, (q, d))| gather(c * run, q, d))
-                .reduce(|| false, |a, b| a | b)
+            let (run, moved) = (TRIANGLES_PER_TASK, AtomicBool::new(false));
+            crate::for_each_dynamic(
+                m.next
+                    .chunks_mut(run)
+                    .zip(m.disp2.chunks_mut(run))
+                    .enumerate(),
+                |(c, (q, d))| {
+                    if gather(c * run, q, d) {
+                        moved.store(true, Ordering::Relaxed);
+                    }
+                },
+            );
+            moved.into_inner()
         };
         if !moved {
             return Ok(false);
@@ -149,10 +155,15 @@ impl Mesh {
         let unsafe_count = if ntri < PARALLEL_MIN_TRIANGLES || crate::outside_pool() {
             safety(tris, &mut m.flag)
         } else {
-            tris.par_chunks(TRIANGLES_PER_TASK)
-                .zip(m.flag.par_chunks_mut(TRIANGLES_PER_TASK))
-                .map(|(t, f)| safety(t, f))
-                .sum()
+            let count = AtomicUsize::new(0);
+            crate::for_each_dynamic(
+                tris.chunks(TRIANGLES_PER_TASK)
+                    .zip(m.flag.chunks_mut(TRIANGLES_PER_TASK)),
+                |(t, f)| {
+                    count.fetch_add(safety(t, f), Ordering::Relaxed);
+                },
+            );
+            count.into_inner()
         };
         // Room for the largest removal the update allows, so that a step with more
         // suspects than the last does not allocate.
@@ -280,11 +291,16 @@ impl Mesh {
         let bad = if ntri < PARALLEL_MIN_TRIANGLES || crate::outside_pool() {
             test(0, tris, &mut m.flag)
         } else {
-            tris.par_chunks(TRIANGLES_PER_TASK)
-                .zip(m.flag.par_chunks_mut(TRIANGLES_PER_TASK))
-                .enumerate()
-                .map(|(c, (t, f))| test(c * TRIANGLES_PER_TASK, t, f))
-                .sum()
+            let count = AtomicUsize::new(0);
+            crate::for_each_dynamic(
+                tris.chunks(TRIANGLES_PER_TASK)
+                    .zip(m.flag.chunks_mut(TRIANGLES_PER_TASK))
+                    .enumerate(),
+                |(c, (t, f))| {
+                    count.fetch_add(test(c * TRIANGLES_PER_TASK, t, f), Ordering::Relaxed);
+                },
+            );
+            count.into_inner()
         };
         if bad == 0 {
             return Ok(());
