@@ -48,7 +48,16 @@ fn steps_allocate_nothing_in_steady_state() {
         .build()
         .unwrap();
     pool.install(|| {
-        let n = 200;
+        // 200 robots: the partition's cell pass in two blocks; 700: in six, more than
+        // the pass splits from on several threads (each block's workspace reused).
+        for n in [200, 700] {
+            steady_state_at(n);
+        }
+    });
+}
+
+fn steady_state_at(n: usize) {
+    {
         // The accuracy-driven rule too: choosing a rule per cell allocates nothing.
         let auto = Rule::auto(ladybug_quadrature::DEFAULT_TOLERANCE).unwrap();
         for (integrator, rule) in [
@@ -73,7 +82,7 @@ fn steps_allocate_nothing_in_steady_state() {
             });
             assert_eq!(
                 count, 0,
-                "{integrator:?}, {rule:?}: {count} allocations in 10 non-adaptive steps"
+                "{n} robots, {integrator:?}, {rule:?}: {count} allocations in 10 non-adaptive steps"
             );
         }
         for rule in [Rule::default(), auto] {
@@ -94,8 +103,8 @@ fn steps_allocate_nothing_in_steady_state() {
             });
             assert_eq!(
                 count, 0,
-                "{rule:?}: {count} allocations in 10 adaptive steps"
+                "{n} robots, {rule:?}: {count} allocations in 10 adaptive steps"
             );
         }
-    });
+    }
 }
