@@ -418,3 +418,47 @@ fn partitions_from_outside_the_pool_do_not_depend_on_where_they_run() {
         );
     }
 }
+
+/// Robots moved onto their neighbours (two pairs closer than the coincidence tolerance)
+/// make a carried recompute fail with the same pair named on 1, 2 and 3 threads and from
+/// outside the pool, one of the two: the circumcentre pass that finds them splits among
+/// the threads from 1024 triangles (here about 6000) and reports its smallest failing
+/// triangle's pair (`Mesh::finish`, a minimum through an atomic, so the split cannot
+/// change which).
+#[test]
+fn coincident_generators_are_named_alike_on_any_threads() {
+    use ladybug_geometry::{GeometryError, Vector, VoronoiPartition};
+    let q = ConvexPolygon::unit_square();
+    let start = seeded_points(&q, 3000, 0x5851_f42d_4c95_7f2d);
+    let nearest = |i: usize| {
+        (0..start.len())
+            .filter(|&j| j != i)
+            .min_by(|&a, &b| {
+                let (da, db) = ((start[a] - start[i]).norm(), (start[b] - start[i]).norm());
+                da.total_cmp(&db)
+            })
+            .unwrap()
+    };
+    let mut moved = start.clone();
+    let mut pairs = Vec::new();
+    for i in [123, 2500] {
+        let j = nearest(i);
+        moved[i] = start[j] + Vector::new(3e-13, -2e-13);
+        pairs.push((i.min(j), i.max(j)));
+    }
+    let name = || {
+        let mut v = VoronoiPartition::new(&q, &start).unwrap();
+        match v.recompute(&q, &moved) {
+            Err(GeometryError::CoincidentGenerators { first, second, .. }) => (first, second),
+            other => panic!("expected coincident generators: {other:?}"),
+        }
+    };
+    let outside = std::thread::scope(|s| s.spawn(name).join().unwrap());
+    assert!(
+        pairs.contains(&outside),
+        "{outside:?} is not one of {pairs:?}"
+    );
+    for threads in [1, 2, 3] {
+        assert_eq!(pool(threads).install(name), outside, "{threads} threads");
+    }
+}
