@@ -47,9 +47,7 @@ impl DegreeTest {
             },
         )))
     }
-}
 
-impl DegreeTest {
     /// Whether `bound` fails the test's first comparison, its estimate above both the
     /// tolerance and the floor without points (as every larger bound does, at any degree
     /// of this level).

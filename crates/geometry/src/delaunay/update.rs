@@ -31,6 +31,31 @@ use super::{
 use crate::{ConvexPolygon, Point};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
+/// `flag(t0, run, flags)` over the runs of [`TRIANGLES_PER_TASK`] triangles starting at
+/// `t0`, each flagging its own triangles' slots of `flags` and returning how many it
+/// flagged; the total. Split among the pool's threads from [`PARALLEL_MIN_TRIANGLES`]
+/// (tasks taken by whichever thread is free, the count an integer sum: the same whatever
+/// the split), on the calling thread below it or outside the pool.
+fn flag_runs(
+    tris: &[Tri],
+    flags: &mut [u8],
+    flag: impl Fn(usize, &[Tri], &mut [u8]) -> usize + Sync,
+) -> usize {
+    if tris.len() < PARALLEL_MIN_TRIANGLES || crate::outside_pool() {
+        return flag(0, tris, flags);
+    }
+    let count = AtomicUsize::new(0);
+    crate::for_each_dynamic(
+        tris.chunks(TRIANGLES_PER_TASK)
+            .zip(flags.chunks_mut(TRIANGLES_PER_TASK))
+            .enumerate(),
+        |(c, (run, flags))| {
+            count.fetch_add(flag(c * TRIANGLES_PER_TASK, run, flags), Ordering::Relaxed);
+        },
+    );
+    count.into_inner()
+}
+
 /// A slot of `Mesh::tris` that holds no triangle (freed by a removal, not yet reused).
 pub(super) const DEAD: [u32; 3] = [GHOST; 3];
 
@@ -152,19 +177,7 @@ impl Mesh {
             }
             count
         };
-        let unsafe_count = if ntri < PARALLEL_MIN_TRIANGLES || crate::outside_pool() {
-            safety(tris, &mut m.flag)
-        } else {
-            let count = AtomicUsize::new(0);
-            crate::for_each_dynamic(
-                tris.chunks(TRIANGLES_PER_TASK)
-                    .zip(m.flag.chunks_mut(TRIANGLES_PER_TASK)),
-                |(t, f)| {
-                    count.fetch_add(safety(t, f), Ordering::Relaxed);
-                },
-            );
-            count.into_inner()
-        };
+        let unsafe_count = flag_runs(tris, &mut m.flag, |_, t, f| safety(t, f));
         // Room for the largest removal the update allows, so that a step with more
         // suspects than the last does not allocate.
         let most = (n / MAX_SUSPECT_FRACTION).max(8) + 3;
@@ -288,20 +301,7 @@ impl Mesh {
             }
             count
         };
-        let bad = if ntri < PARALLEL_MIN_TRIANGLES || crate::outside_pool() {
-            test(0, tris, &mut m.flag)
-        } else {
-            let count = AtomicUsize::new(0);
-            crate::for_each_dynamic(
-                tris.chunks(TRIANGLES_PER_TASK)
-                    .zip(m.flag.chunks_mut(TRIANGLES_PER_TASK))
-                    .enumerate(),
-                |(c, (t, f))| {
-                    count.fetch_add(test(c * TRIANGLES_PER_TASK, t, f), Ordering::Relaxed);
-                },
-            );
-            count.into_inner()
-        };
+        let bad = flag_runs(tris, &mut m.flag, test);
         if bad == 0 {
             return Ok(());
         }
