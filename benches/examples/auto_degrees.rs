@@ -11,24 +11,23 @@
 //! most a sharper bound could save.
 use ladybug_benches::uniform_unit_square;
 use ladybug_control::{GaussianMixture, SensoryFunction};
-use ladybug_geometry::{ConvexPolygon, Point, PolygonView, Vector, VoronoiPartition};
+use ladybug_geometry::{ConvexPolygon, Point, PolygonView, VoronoiPartition};
 use ladybug_quadrature::triangle_tables::xiao_gimbutas;
-use ladybug_quadrature::{DEFAULT_TOLERANCE, Rule, coverage_moments};
+use ladybug_quadrature::{DEFAULT_TOLERANCE, DensityScale, Rule, coverage_moments};
 use ladybug_testkit::gaussian_exact;
 use std::collections::BTreeMap;
 
-/// The paper's σ and centres (eq. 11), as `GaussianMixture::paper()` has them.
-const SIGMA: f64 = 0.18;
-const MEANS: [(f64, f64); 2] = [(1.0 / 6.0, 1.0 / 6.0), (5.0 / 6.0, 5.0 / 6.0)];
-
-/// The exact mass and centroid of eq. 11 on a cell.
-fn exact(cell: PolygonView<'_>) -> (f64, Point) {
-    let norm = 100.0 / (SIGMA * (2.0 * std::f64::consts::PI).sqrt());
-    let (mut m, mut l) = (0.0, Vector::zeros());
-    for (x, y) in MEANS {
-        let mu = Point::new(x, y);
-        m += norm * gaussian_exact::mass(cell.vertices(), mu, SIGMA);
-        l += norm * gaussian_exact::first_moment(cell.vertices(), mu, SIGMA);
+/// The exact mass and centroid on a cell of the density `scale` describes,
+/// `c + Σ_j P_j exp(−‖q − μ_j‖²/(2σ_j²))` (eq. 11 for the paper's mixture).
+fn exact(cell: PolygonView<'_>, scale: &DensityScale<'_>) -> (f64, Point) {
+    let area = cell.area();
+    let (mut m, mut l) = (
+        scale.offset * area,
+        scale.offset * area * cell.centroid().coords,
+    );
+    for t in scale.terms {
+        m += t.peak * gaussian_exact::mass(cell.vertices(), t.mean, t.sigma);
+        l += t.peak * gaussian_exact::first_moment(cell.vertices(), t.mean, t.sigma);
     }
     (m, Point::from(l / m))
 }
@@ -39,9 +38,10 @@ fn smallest_sufficient_degree(
     cell: PolygonView<'_>,
     robot: Point,
     phi: &GaussianMixture,
+    scale: &DensityScale<'_>,
     tolerance: f64,
 ) -> Option<u32> {
-    let (mass, centroid) = exact(cell);
+    let (mass, centroid) = exact(cell, scale);
     let size = 2.0 * cell.max_distance_from(robot);
     (2..=30).find(|&d| {
         let rule = Rule::triangle(d).expect("a tabulated degree");
@@ -72,7 +72,7 @@ fn main() {
         let triangles = cell.vertices().len() - 2;
         d8_points += triangles * points(8);
         if oracle {
-            let d = smallest_sufficient_degree(cell, robot, &phi, DEFAULT_TOLERANCE)
+            let d = smallest_sufficient_degree(cell, robot, &phi, &scale, DEFAULT_TOLERANCE)
                 .expect("degree 30 suffices on these cells");
             *sufficient.entry(d).or_default() += 1;
             oracle_points += triangles * points(d);
