@@ -345,10 +345,13 @@ impl<K: Sink> Batched<K> {
         }
     }
 
-    /// Append the points of `t` on triangle `tri` to the batches (committing full ones):
-    /// a whole batch at a time where the current batch is empty and 16 points are left
-    /// (the lane loop vectorises), point by point otherwise. The same points, weights and
-    /// order either way.
+    /// Append the points of `t` on triangle `tri` to the batches (committing full ones),
+    /// a run of lanes at a time: the rest of the current batch, then whole batches, then
+    /// the start of the next. Each run is one loop over lanes, which vectorises whatever
+    /// lane the batch is at. (Point by point, as the rules of 19 or 25 points per
+    /// triangle went whenever a batch was part full, they took some 30 instructions each:
+    /// a tenth of `rule_cost 1000 5 auto`'s, by callgrind.) The same points (`mapped`),
+    /// weights and order as point by point, so the same bits.
     #[inline(always)]
     fn append_triangle(
         &mut self,
@@ -359,31 +362,28 @@ impl<K: Sink> Batched<K> {
     ) {
         let (a, e1, e2) = (tri[0], tri[1] - tri[0], tri[2] - tri[0]);
         let area = 0.5 * (e1.x * e2.y - e1.y * e2.x);
-        let (pts, ws) = (t.points, t.weights);
-        let mut i = 0;
-        while i < pts.len() {
+        let (mut pts, mut ws) = (t.points, t.weights);
+        while !pts.is_empty() {
             let b = self.sink.current();
-            if b.len == 0 && pts.len() - i >= BATCH {
-                let p: &[[f64; 2]; BATCH] = pts[i..i + BATCH].try_into().expect("16 points");
-                let w: &[f64; BATCH] = ws[i..i + BATCH].try_into().expect("16 weights");
+            if b.len == 0 {
                 b.bounds = bounds;
-                for k in 0..BATCH {
-                    let q = mapped(a, e1, e2, p[k][0], p[k][1]);
-                    b.x[k] = q.x;
-                    b.y[k] = q.y;
-                    b.w[k] = area * w[k];
-                }
-                b.len = BATCH;
+            }
+            let start = b.len;
+            let m = (BATCH - start).min(pts.len());
+            let lanes = b.x[start..start + m]
+                .iter_mut()
+                .zip(&mut b.y[start..start + m])
+                .zip(&mut b.w[start..start + m]);
+            for (((x, y), w), (p, pw)) in lanes.zip(pts[..m].iter().zip(&ws[..m])) {
+                let q = mapped(a, e1, e2, p[0], p[1]);
+                *x = q.x;
+                *y = q.y;
+                *w = area * pw;
+            }
+            b.len = start + m;
+            (pts, ws) = (&pts[m..], &ws[m..]);
+            if b.len == BATCH {
                 self.sink.commit(out);
-                i += BATCH;
-            } else {
-                self.push(
-                    mapped(a, e1, e2, pts[i][0], pts[i][1]),
-                    area * ws[i],
-                    bounds,
-                    out,
-                );
-                i += 1;
             }
         }
     }
