@@ -333,6 +333,25 @@ proptest! {
             prop_assert_eq!(exp(*x).to_bits(), y.to_bits(), "x = {:e}", x);
         }
     }
+
+    /// The same where every argument is within ±700, so that the whole slice takes the
+    /// in-range loop (one `2ⁿ` instead of two, no clamp): the arguments the densities
+    /// give, the ends of that range, and where `n = round(x / ln 2)` changes.
+    #[test]
+    fn exp_in_place_in_range_is_exp(v in proptest::collection::vec(
+        prop_oneof![
+            -700.0f64..=700.0,
+            -40.0f64..=0.0,
+            -1.0f64..1.0,
+            (-1010i32..=1010).prop_map(|n| f64::from(n) * std::f64::consts::LN_2 * 0.5),
+            Just(700.0), Just(-700.0), Just(0.0), Just(-0.0), Just(-1e-300),
+        ], 0..70)) {
+        let mut w = v.clone();
+        exp_in_place(&mut w);
+        for (x, y) in v.iter().zip(&w) {
+            prop_assert_eq!(exp(*x).to_bits(), y.to_bits(), "x = {:e}", x);
+        }
+    }
 }
 
 // ---------------------------------------------------------------------------------------

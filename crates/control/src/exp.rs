@@ -110,11 +110,43 @@ pub fn exp_in_place(v: &mut [f64]) {
     simd::dispatch(Op(v));
 }
 
+/// Arguments of at most this magnitude give a normal result whose `2ⁿ` is a normal
+/// double (`|n| ≤ 1010`), where [`exp_normal`] computes what [`exp`] does.
+const NORMAL_RANGE: f64 = 700.0;
+
+/// [`exp`] for `|x| ≤ NORMAL_RANGE`, with the same bits: there the clamp leaves `x`
+/// as it is, and with `p ∈ [0.7, 1.42]` and `|n| ≤ 1010`, both `p 2^n1 · 2^n2` and
+/// `p 2ⁿ` are exact scalings of `p` into the normal range, so one `pow2` does (ten
+/// operations of some 45 fewer). Checked against [`exp`] bit for bit in
+/// `tests/kernels.rs` (`exp_in_place_is_exp`, `exp_in_place_in_range_is_exp`).
+#[inline(always)]
+fn exp_normal(x: f64) -> f64 {
+    let n = (x * std::f64::consts::LOG2_E + SHIFTER) - SHIFTER;
+    let r = (x - n * LN2_HI) - n * LN2_LO;
+    let (r2, q0) = (r * r, C[0] + C[1] * r);
+    let (r4, q1, q2, q3) = (r2 * r2, C[2] + C[3] * r, C[4] + C[5] * r, C[6] + C[7] * r);
+    let (q4, q5, q6) = (C[8] + C[9] * r, C[10] + C[11] * r, C[12] + C[13] * r);
+    let (s0, s1, s2) = (q0 + q1 * r2, q2 + q3 * r2, q4 + q5 * r2);
+    let (t0, t1) = (s0 + s1 * r4, s2 + q6 * r4);
+    let p = t0 + t1 * (r4 * r4);
+    p * pow2(n)
+}
+
 /// `v[k] ← exp(v[k])` at the caller's SIMD level: inlined into a kernel that
 /// [`ladybug_quadrature::simd::dispatch`] runs, the loop is vectorised at that level.
+/// Where every argument is within `NORMAL_RANGE` (a NaN is not: its comparison is
+/// false), the whole slice takes [`exp_normal`] (the densities' exponents, `−‖q −
+/// μ‖²/(2σ²)` on a cell, nearly always are); the test is one vectorised pass and a
+/// branch per slice, not per lane. The same bits either way.
 #[inline(always)]
 pub(crate) fn exp_lanes(v: &mut [f64]) {
-    for x in v {
-        *x = exp(*x);
+    if v.iter().fold(true, |ok, x| ok & (x.abs() <= NORMAL_RANGE)) {
+        for x in v {
+            *x = exp_normal(*x);
+        }
+    } else {
+        for x in v {
+            *x = exp(*x);
+        }
     }
 }
