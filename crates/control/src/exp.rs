@@ -76,23 +76,27 @@ fn pow2(n: f64) -> f64 {
 #[inline(always)]
 pub fn exp(x: f64) -> f64 {
     // (`clamp` returns NaN for NaN, which then propagates.)
-    let xc = x.clamp(-EXP_CLAMP, EXP_CLAMP);
-    // n = round(x / ln 2) as a float; |n| ≤ 1443.
-    let n = (xc * std::f64::consts::LOG2_E + SHIFTER) - SHIFTER;
-    let r = (xc - n * LN2_HI) - n * LN2_LO;
-    // Σ_{k ≤ 13} r^k / k! by Estrin's scheme (pairs, then powers r², r⁴, r⁸): 8
-    // dependent operations instead of Horner's 26, so that batches pipeline.
-    let (r2, q0) = (r * r, C[0] + C[1] * r);
-    let (r4, q1, q2, q3) = (r2 * r2, C[2] + C[3] * r, C[4] + C[5] * r, C[6] + C[7] * r);
-    let (q4, q5, q6) = (C[8] + C[9] * r, C[10] + C[11] * r, C[12] + C[13] * r);
-    let (s0, s1, s2) = (q0 + q1 * r2, q2 + q3 * r2, q4 + q5 * r2);
-    let (t0, t1) = (s0 + s1 * r4, s2 + q6 * r4);
-    let p = t0 + t1 * (r4 * r4);
+    let (n, p) = reduced(x.clamp(-EXP_CLAMP, EXP_CLAMP));
     // 2ⁿ in two halves of at most 722 in magnitude: (p 2^n1) is exact, and the second
     // product rounds once, into the subnormals or to 0/∞ where the result does.
     let n1 = (n * 0.5 + SHIFTER) - SHIFTER;
     let n2 = n - n1;
     p * pow2(n1) * pow2(n2)
+}
+
+/// `eˣ = 2ⁿ p` for a clamped `x`: `n = round(x / ln 2)` as a float (`|n| ≤ 1443`) and
+/// `p = Σ_{k ≤ 13} r^k / k!` at `r = x − n ln 2`, by Estrin's scheme (pairs, then powers
+/// r², r⁴, r⁸): 8 dependent operations instead of Horner's 26, so that batches pipeline.
+#[inline(always)]
+fn reduced(x: f64) -> (f64, f64) {
+    let n = (x * std::f64::consts::LOG2_E + SHIFTER) - SHIFTER;
+    let r = (x - n * LN2_HI) - n * LN2_LO;
+    let (r2, q0) = (r * r, C[0] + C[1] * r);
+    let (r4, q1, q2, q3) = (r2 * r2, C[2] + C[3] * r, C[4] + C[5] * r, C[6] + C[7] * r);
+    let (q4, q5, q6) = (C[8] + C[9] * r, C[10] + C[11] * r, C[12] + C[13] * r);
+    let (s0, s1, s2) = (q0 + q1 * r2, q2 + q3 * r2, q4 + q5 * r2);
+    let (t0, t1) = (s0 + s1 * r4, s2 + q6 * r4);
+    (n, t0 + t1 * (r4 * r4))
 }
 
 /// `v[k] ← exp(v[k])` for every element (see [`exp`]), at the active SIMD level
@@ -121,14 +125,7 @@ const NORMAL_RANGE: f64 = 700.0;
 /// `tests/kernels.rs` (`exp_in_place_is_exp`, `exp_in_place_in_range_is_exp`).
 #[inline(always)]
 fn exp_normal(x: f64) -> f64 {
-    let n = (x * std::f64::consts::LOG2_E + SHIFTER) - SHIFTER;
-    let r = (x - n * LN2_HI) - n * LN2_LO;
-    let (r2, q0) = (r * r, C[0] + C[1] * r);
-    let (r4, q1, q2, q3) = (r2 * r2, C[2] + C[3] * r, C[4] + C[5] * r, C[6] + C[7] * r);
-    let (q4, q5, q6) = (C[8] + C[9] * r, C[10] + C[11] * r, C[12] + C[13] * r);
-    let (s0, s1, s2) = (q0 + q1 * r2, q2 + q3 * r2, q4 + q5 * r2);
-    let (t0, t1) = (s0 + s1 * r4, s2 + q6 * r4);
-    let p = t0 + t1 * (r4 * r4);
+    let (n, p) = reduced(x);
     p * pow2(n)
 }
 
