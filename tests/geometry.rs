@@ -470,6 +470,76 @@ fn boundary_queries() {
     assert!((q.centroid() - Point::new(0.5, 0.5)).norm() < 1e-15);
 }
 
+/// `on_boundary` (which first tries a test without roots or divisions, with a margin) is
+/// its definition, `distance_to_boundary(p) <= boundary_tolerance()`, everywhere: random
+/// points inside and around polygons of every scale and shape, vertices, and points at
+/// `tol (1 + δ)` from each edge's midpoint on both sides, δ from −10⁻⁶ to 10⁻⁶, so close
+/// to the tolerance that a margin of the fast test smaller than its rounding (or of the
+/// wrong sign) gives a different answer.
+#[test]
+fn on_boundary_is_its_definition() {
+    let p = |pts: &[(f64, f64)]| {
+        ConvexPolygon::new(
+            &pts.iter()
+                .map(|&(x, y)| Point::new(x, y))
+                .collect::<Vec<_>>(),
+        )
+        .unwrap()
+    };
+    let polygons = [
+        ConvexPolygon::unit_square(),
+        p(&[(0.1, 0.0), (0.9, 0.05), (1.0, 0.6), (0.55, 1.0), (0.0, 0.7)]),
+        p(&[(0.0, 0.0), (1e-6, 0.0), (0.0, 1e-6)]),
+        p(&[(1e6, 1e6), (3e6, 1e6), (2e6, 2.5e6)]),
+        p(&[(0.0, 0.0), (1.0, 0.0), (1.0, 0.01), (0.0, 0.012)]),
+        p(&[(-5.0, -1.0), (7.0, -1.5), (6.0, 4.0), (-4.0, 3.0)]),
+    ];
+    let deltas = [
+        -1e-6, -1e-10, -1e-11, -3e-12, -1e-12, -1e-13, 0.0, 1e-13, 1e-12, 3e-12, 1e-11, 1e-10, 1e-6,
+    ];
+    let mut rnd = xorshift(17);
+    let (mut checked, mut near) = (0, 0);
+    for q in &polygons {
+        let (tol, v) = (q.boundary_tolerance(), q.vertices());
+        let (lo, hi) = v.iter().fold((v[0], v[0]), |(lo, hi), a| {
+            (
+                Point::new(lo.x.min(a.x), lo.y.min(a.y)),
+                Point::new(hi.x.max(a.x), hi.y.max(a.y)),
+            )
+        });
+        let mut points: Vec<Point> = v.to_vec();
+        for _ in 0..2000 {
+            let (s, t) = (1.2 * rnd() - 0.1, 1.2 * rnd() - 0.1);
+            points.push(Point::new(
+                lo.x + s * (hi.x - lo.x),
+                lo.y + t * (hi.y - lo.y),
+            ));
+        }
+        for k in 0..v.len() {
+            let (a, b) = (v[k], v[(k + 1) % v.len()]);
+            let d = b - a;
+            let inward = Vector::new(-d.y, d.x) / d.norm();
+            let mid = a + d * 0.5;
+            for &delta in &deltas {
+                for side in [1.0, -1.0] {
+                    points.push(mid + inward * (side * tol * (1.0 + delta)));
+                }
+            }
+        }
+        for &x in &points {
+            let want = q.distance_to_boundary(x) <= tol;
+            assert_eq!(q.on_boundary(x), want, "{x:?} in {v:?} (tolerance {tol:e})");
+            checked += 1;
+            near += usize::from(want);
+        }
+    }
+    // Both answers occur, near the tolerance too.
+    assert!(
+        near > 100 && checked - near > 10_000,
+        "{near} of {checked} on the boundary"
+    );
+}
+
 // Large and degenerate inputs for the partition's triangulation route (n >= 3), checked
 // against the invariants and the brute-force oracle (on a subset of cells where n is
 // large: the oracle is O(n) clips per cell).

@@ -382,7 +382,10 @@ impl ConvexPolygon {
 
     /// Whether `p` lies within `Tolerances::boundary × scale` of the boundary (either side).
     pub fn on_boundary(&self, p: Point) -> bool {
-        self.distance_to_boundary(p) <= self.boundary_tolerance()
+        // (Most calls: a robot well inside Q, known without the distance's roots and
+        // divisions.)
+        let tol = self.boundary_tolerance();
+        !farther_inside_than(self.vertices(), p, tol) && self.distance_to_boundary(p) <= tol
     }
 
     /// The absolute boundary tolerance, `Tolerances::boundary × scale`.
@@ -451,6 +454,30 @@ fn first_crossing(pts: &[(Point, usize)]) -> Option<(usize, usize)> {
         }
     }
     None
+}
+
+/// Whether `p` is inside the convex polygon `v` (counter-clockwise) by more than `tol`
+/// from the line of every edge, decided without roots or divisions and with a margin:
+/// `c = cross(d, p − a) > 0` and `c² > tol² ‖d‖² (1 + 10⁻¹¹)` for every edge `d` from
+/// `a`. Then each of `signed_distance`'s quotients `c/‖d‖` (the same `c` and `d`)
+/// exceeds `tol (1 + 5·10⁻¹²)` before rounding, more than a few ulps, so it rounds above
+/// `tol` and so does their minimum: `distance_to_boundary(p) > tol`, the same answer.
+/// `false` (the distance decides) where the margin does not hold, and where a square
+/// would leave the normal range (`tol²` or `tol² ‖d‖²` below it, `c²` infinite), so the
+/// relative margins are real. (`‖d‖` is `signed_distance`'s own: the root of the same
+/// `d.norm_squared()`.)
+fn farther_inside_than(v: &[Point], p: Point, tol: f64) -> bool {
+    let tol2 = tol * tol;
+    let n = v.len();
+    tol2 >= f64::MIN_POSITIVE
+        && (0..n).all(|k| {
+            let a = v[k];
+            let d = v[if k + 1 < n { k + 1 } else { 0 }] - a;
+            let c = cross(d, p - a);
+            let bar = tol2 * d.norm_squared() * (1.0 + 1e-11);
+            let c2 = c * c;
+            c > 0.0 && bar >= f64::MIN_POSITIVE && c2 < f64::INFINITY && c2 > bar
+        })
 }
 
 /// Whether `p` is on the inner side of, or on, the line of every edge of the convex
