@@ -3,14 +3,16 @@
 //! for the paper's density (eq. 11): how many cells get each (degree, subdivision levels),
 //! and how many fall back to the adaptive rule, with the mean number of evaluations per
 //! cell against degree 8's:
-//! `cargo run --release -p ladybug-benches --example auto_degrees -- N [oracle]`.
+//! `cargo run --release -p ladybug-benches --example auto_degrees -- N [oracle] [learned]`
+//! (`learned`: the learned-density scenarios' true density instead, eq. 35 with the
+//! paper's parameters, `BasisDensity::paper()`: ten basis functions).
 //! With `oracle`, also the smallest plain-fan degree that actually meets the tolerance on
 //! each cell (centroid error over the cell's size, twice its largest distance from the
 //! robot, and the mass error relative, against the exact Gaussian integrals of
 //! `ladybug_testkit::gaussian_exact`): what a perfect a-priori rule would evaluate, the
 //! most a sharper bound could save.
 use ladybug_benches::uniform_unit_square;
-use ladybug_control::{GaussianMixture, SensoryFunction};
+use ladybug_control::{BasisDensity, GaussianMixture, SensoryFunction};
 use ladybug_geometry::{ConvexPolygon, Point, PolygonView, VoronoiPartition};
 use ladybug_quadrature::triangle_tables::xiao_gimbutas;
 use ladybug_quadrature::{DEFAULT_TOLERANCE, DensityScale, Rule, coverage_moments};
@@ -37,7 +39,7 @@ fn exact(cell: PolygonView<'_>, scale: &DensityScale<'_>) -> (f64, Point) {
 fn smallest_sufficient_degree(
     cell: PolygonView<'_>,
     robot: Point,
-    phi: &GaussianMixture,
+    phi: &impl SensoryFunction,
     scale: &DensityScale<'_>,
     tolerance: f64,
 ) -> Option<u32> {
@@ -55,11 +57,20 @@ fn main() {
     let n: usize = std::env::args()
         .nth(1)
         .map_or(1000, |a| a.parse().expect("integer"));
-    let oracle = std::env::args().nth(2).is_some_and(|a| a == "oracle");
+    let args: Vec<String> = std::env::args().skip(2).collect();
+    let oracle = args.iter().any(|a| a == "oracle");
+    if args.iter().any(|a| a == "learned") {
+        run(n, oracle, &BasisDensity::paper());
+    } else {
+        run(n, oracle, &GaussianMixture::paper());
+    }
+}
+
+/// The table (and with `oracle` the smallest sufficient degrees) for density `phi`.
+fn run(n: usize, oracle: bool, phi: &impl SensoryFunction) {
     let q = ConvexPolygon::unit_square();
     let robots = uniform_unit_square(n, 3);
     let cells = VoronoiPartition::new(&q, &robots).expect("partition");
-    let phi = GaussianMixture::paper();
     let scale = phi.length_scales().expect("Gaussian terms");
     let auto = Rule::auto(DEFAULT_TOLERANCE).expect("valid");
     let points = |degree: u32| xiao_gimbutas(degree).expect("degree").points.len();
@@ -72,7 +83,7 @@ fn main() {
         let triangles = cell.vertices().len() - 2;
         d8_points += triangles * points(8);
         if oracle {
-            let d = smallest_sufficient_degree(cell, robot, &phi, &scale, DEFAULT_TOLERANCE)
+            let d = smallest_sufficient_degree(cell, robot, phi, &scale, DEFAULT_TOLERANCE)
                 .expect("degree 30 suffices on these cells");
             *sufficient.entry(d).or_default() += 1;
             oracle_points += triangles * points(d);
