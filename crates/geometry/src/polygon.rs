@@ -84,12 +84,8 @@ impl<'a> PolygonView<'a> {
     /// Inside a convex polygon the distance to the boundary is the smallest distance
     /// to an edge's supporting line; outside it is the distance to the closest point.
     pub fn signed_distance(&self, p: Point) -> f64 {
-        let v = self.vertices;
-        let n = v.len();
         let mut min_line = f64::INFINITY;
-        for k in 0..n {
-            let a = v[k];
-            let d = v[if k + 1 < n { k + 1 } else { 0 }] - a;
+        for (a, d) in edges(self.vertices) {
             let len = d.norm();
             if len == 0.0 {
                 continue;
@@ -113,16 +109,12 @@ impl<'a> PolygonView<'a> {
     /// closest edge.
     pub fn closest_point(&self, p: Point) -> Point {
         let v = self.vertices;
-        let n = v.len();
-        let inside = (0..n).all(|k| cross(v[(k + 1) % n] - v[k], p - v[k]) >= 0.0);
-        if inside {
+        if inside_every_line(v, p) {
             return p;
         }
         let mut best = v[0];
         let mut best_d2 = f64::INFINITY;
-        for k in 0..n {
-            let a = v[k];
-            let d = v[(k + 1) % n] - a;
+        for (a, d) in edges(v) {
             let len2 = d.norm_squared();
             let t = if len2 > 0.0 {
                 ((p - a).dot(&d) / len2).clamp(0.0, 1.0)
@@ -468,11 +460,8 @@ fn first_crossing(pts: &[(Point, usize)]) -> Option<(usize, usize)> {
 /// `d.norm_squared()`.)
 fn farther_inside_than(v: &[Point], p: Point, tol: f64) -> bool {
     let tol2 = tol * tol;
-    let n = v.len();
     tol2 >= f64::MIN_POSITIVE
-        && (0..n).all(|k| {
-            let a = v[k];
-            let d = v[if k + 1 < n { k + 1 } else { 0 }] - a;
+        && edges(v).all(|(a, d)| {
             let c = cross(d, p - a);
             let bar = tol2 * d.norm_squared() * (1.0 + 1e-11);
             let c2 = c * c;
@@ -486,9 +475,12 @@ fn farther_inside_than(v: &[Point], p: Point, tol: f64) -> bool {
 /// quotient has its cross product's sign. The same answer as `signed_distance(p) ≥ 0`
 /// where this is `true` (where it is `false`, the distance decides).
 fn inside_every_line(v: &[Point], p: Point) -> bool {
+    edges(v).all(|(a, d)| cross(d, p - a) >= 0.0)
+}
+
+/// The edges of the closed polygon `v`: each start vertex `a` and its vector `d` to the
+/// next vertex (the last edge back to the first).
+fn edges(v: &[Point]) -> impl Iterator<Item = (Point, Vector)> + '_ {
     let n = v.len();
-    (0..n).all(|k| {
-        let a = v[k];
-        cross(v[if k + 1 < n { k + 1 } else { 0 }] - a, p - a) >= 0.0
-    })
+    (0..n).map(move |k| (v[k], v[if k + 1 < n { k + 1 } else { 0 }] - v[k]))
 }
