@@ -496,18 +496,8 @@ mod auto_rule {
     /// Exact mass and centroid of `offset + Σ peak_j G_j` over a polygon (the oracle: Owen's
     /// T and erf, no quadrature; the constant's moments about a vertex by Green's theorem).
     fn exact(vertices: &[Point], scale: &DensityScale<'_>) -> (f64, Point) {
-        let o = vertices[0];
-        let cell = ConvexPolygon::new(vertices).unwrap();
-        let pm = polygon_moments(cell.view(), o);
-        let (mut m, mut l) = (
-            scale.offset * pm.area,
-            (pm.first + o.coords * pm.area) * scale.offset,
-        );
-        for t in scale.terms {
-            m += t.peak * gaussian_exact::mass(vertices, t.mean, t.sigma);
-            l += gaussian_exact::first_moment(vertices, t.mean, t.sigma) * t.peak;
-        }
-        (m, Point::from(l / m))
+        let terms = scale.terms.iter().map(|t| (t.mean, t.sigma, t.peak));
+        gaussian_exact::mixture_mass_centroid(vertices, scale.offset, terms)
     }
 
     /// The paper's two densities on the unit square: eq. 11, and eq. 35 with the paper's

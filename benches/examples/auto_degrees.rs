@@ -22,16 +22,8 @@ use std::collections::BTreeMap;
 /// The exact mass and centroid on a cell of the density `scale` describes,
 /// `c + Σ_j P_j exp(−‖q − μ_j‖²/(2σ_j²))` (eq. 11 for the paper's mixture).
 fn exact(cell: PolygonView<'_>, scale: &DensityScale<'_>) -> (f64, Point) {
-    let area = cell.area();
-    let (mut m, mut l) = (
-        scale.offset * area,
-        scale.offset * area * cell.centroid().coords,
-    );
-    for t in scale.terms {
-        m += t.peak * gaussian_exact::mass(cell.vertices(), t.mean, t.sigma);
-        l += t.peak * gaussian_exact::first_moment(cell.vertices(), t.mean, t.sigma);
-    }
-    (m, Point::from(l / m))
+    let terms = scale.terms.iter().map(|t| (t.mean, t.sigma, t.peak));
+    gaussian_exact::mixture_mass_centroid(cell.vertices(), scale.offset, terms)
 }
 
 /// The smallest degree (2..=30, plain fan) whose centroid and mass errors on `cell` are

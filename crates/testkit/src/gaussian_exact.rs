@@ -127,6 +127,37 @@ pub fn moments(poly: &[Point], mu: Point, s: f64, p: Point) -> GaussianMoments {
     moments_with(poly, mu, s, p, Method::Auto)
 }
 
+/// Exact mass and centroid of `φ = offset + Σ_j peak_j exp(−|q − μ_j|²/(2σ_j²))` over the
+/// convex polygon `poly` (counter-clockwise): the accuracy-driven rule's density form
+/// (eq. 11, and eq. 35 with its constant term), `terms` as `(μ_j, σ_j, peak_j)`. Each term
+/// by [`moments`]; the constant by the fan from the first vertex, its first moment about
+/// that vertex (so a small polygon far from the origin keeps its digits).
+///
+/// # Panics
+/// If a σ is not finite and positive.
+#[must_use]
+pub fn mixture_mass_centroid(
+    poly: &[Point],
+    offset: f64,
+    terms: impl IntoIterator<Item = (Point, f64, f64)>,
+) -> (f64, Point) {
+    let o = poly[0];
+    let (mut area, mut first) = (0.0, Vector::zeros());
+    for k in 1..poly.len().saturating_sub(1) {
+        let (e1, e2) = (poly[k] - o, poly[k + 1] - o);
+        let a = 0.5 * (e1.x * e2.y - e1.y * e2.x);
+        area += a;
+        first += (e1 + e2) * (a / 3.0);
+    }
+    let (mut m, mut l) = (offset * area, (first + o.coords * area) * offset);
+    for (mu, sigma, peak) in terms {
+        let g = moments(poly, mu, sigma, mu);
+        m += peak * g.mass;
+        l += g.first * peak;
+    }
+    (m, Point::from(l / m))
+}
+
 /// Which exact method to use (tests force each one to cross-check them).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[cfg_attr(
@@ -627,6 +658,25 @@ mod tests {
 
     fn rect(x0: f64, x1: f64, y0: f64, y1: f64) -> Vec<Point> {
         vec![pt(x0, y0), pt(x1, y0), pt(x1, y1), pt(x0, y1)]
+    }
+
+    /// The constant's part is the polygon's area and centroid (a rectangle far from the
+    /// origin: closed form), a term's part is [`moments`], and they add by mass.
+    /// Rounding: sums of a few products of numbers ≤ 1e3, 1e-12 relative.
+    #[test]
+    fn mixture_is_its_parts() {
+        let r = rect(1000.0, 1000.5, 20.0, 20.25);
+        let (m, c) = mixture_mass_centroid(&r, 2.0, []);
+        assert!(rel(m, 2.0 * 0.125) < 1e-12 && (c - pt(1000.25, 20.125)).norm() < 1e-9);
+        let (mu, s) = (pt(1000.1, 20.2), 0.3);
+        let g = moments(&r, mu, s, mu);
+        let (m, c) = mixture_mass_centroid(&r, 2.0, [(mu, s, 5.0)]);
+        let want_m = 2.0 * 0.125 + 5.0 * g.mass;
+        let want_c = (pt(1000.25, 20.125).coords * 0.25 + g.first * 5.0) / want_m;
+        assert!(
+            rel(m, want_m) < 1e-12 && (c.coords - want_c).norm() < 1e-9,
+            "{m} {c:?}"
+        );
     }
 
     fn rel(a: f64, b: f64) -> f64 {
